@@ -1,0 +1,77 @@
+"""ltlplan: temporal-logic missions to plans, run by a safe, intermittent, learning controller.
+
+The package follows the data flow of a mission::
+
+    text -> formula -> automaton -> plan -> controller -> trace -> report
+    logic   automata   planning    control   execute      report
+
+Public names are imported lazily, so ``import ltlplan`` is cheap and the
+parser alone does not pull in scipy or matplotlib.
+
+Examples
+--------
+>>> import ltlplan
+>>> ltlplan.__version__
+'0.1.0'
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .errors import (AutomatonTooLargeError, ControllerDivergedError, ControllerError,
+                     ExpressionError, FormulaClassError, LtlplanError, LTLSyntaxError,
+                     MissionError, NoAcceptingPathError)
+
+__version__ = "0.1.0"
+
+# public name -> module that defines it
+_LAZY = {
+    # logic
+    "Formula": "ltlplan.logic.syntax",
+    "parse": "ltlplan.logic.parser",
+    "to_string": "ltlplan.logic.printing",
+    "nnf": "ltlplan.logic.normal",
+    "simplify": "ltlplan.logic.normal",
+    "atoms": "ltlplan.logic.normal",
+    "is_cosafe": "ltlplan.logic.classes",
+    "is_safe": "ltlplan.logic.classes",
+    "require_cosafe": "ltlplan.logic.classes",
+    "require_safe": "ltlplan.logic.classes",
+    "holds_lasso": "ltlplan.logic.semantics",
+    "holds_ltlf": "ltlplan.logic.semantics",
+    # automata
+    "Automaton": "ltlplan.automata.automaton",
+    "translate": "ltlplan.automata.translate",
+    # systems
+    "ControlAffine": "ltlplan.systems.dynamics",
+    "Reference": "ltlplan.systems.dynamics",
+    "Polytope": "ltlplan.systems.polytope",
+    # mission and planning
+    "Mission": "ltlplan.mission.model",
+    "load_mission": "ltlplan.mission.loader",
+    "plan": "ltlplan.planning.planner",
+    "Plan": "ltlplan.planning.planner",
+    "Stage": "ltlplan.planning.planner",
+    # execution
+    "run": "ltlplan.execute",
+    "MissionResult": "ltlplan.execute",
+}
+
+__all__ = sorted([*_LAZY, "__version__", "LtlplanError", "LTLSyntaxError", "FormulaClassError",
+                  "AutomatonTooLargeError", "MissionError", "ExpressionError",
+                  "NoAcceptingPathError", "ControllerError", "ControllerDivergedError"])
+
+
+def __getattr__(name: str):
+    try:
+        module = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module 'ltlplan' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -1,0 +1,274 @@
+"""Immutable abstract syntax of LTL formulas.
+
+Nodes are frozen, slotted dataclasses with structural equality and hashing.
+Each node may carry the :class:`Span` of the source text it was parsed from;
+spans are *not* compared or hashed, so ``parse("a & b") == parse("a  &  b")``.
+
+Conjunction and disjunction are n-ary (``And((a, b, c))``) and always kept
+flat: build them with :func:`and_` / :func:`or_`, which flatten nested
+operands.  Every other connective is unary or binary.
+
+Examples
+--------
+>>> from ltlplan.logic.syntax import Atom, Eventually, and_
+>>> f = and_(Eventually(Atom("p1")), Eventually(Atom("p2")))
+>>> f.operands[0]
+Eventually(operand=Atom(name='p1'))
+>>> f == and_(Eventually(Atom("p1")), Eventually(Atom("p2")))
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterator
+
+__all__ = [
+    "Span", "Formula", "Const", "Atom", "Not", "And", "Or", "Implies", "Equiv", "Xor",
+    "Next", "Eventually", "Always", "Until", "Release", "WeakUntil", "StrongRelease",
+    "TRUE", "FALSE", "and_", "or_", "not_", "UNARY", "BINARY", "NARY", "TEMPORAL",
+    "iter_subformulas",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class Span:
+    """Position of a node in its source text (all 1-based, ``end`` exclusive offsets are 0-based).
+
+    Attributes
+    ----------
+    start, end : int
+        0-based character offsets ``text[start:end]``.
+    line, column : int
+        1-based line and column of ``start``.
+    """
+
+    start: int
+    end: int
+    line: int
+    column: int
+
+
+@dataclass(frozen=True, slots=True)
+class Formula:
+    """Base class of all formula nodes."""
+
+    span: Span | None = field(default=None, compare=False, hash=False, repr=False, kw_only=True)
+
+    #: operator symbol used in messages ("U", "G", "&", ...); set on subclasses
+    symbol = "?"
+
+    @property
+    def children(self) -> tuple["Formula", ...]:
+        """The direct subformulas, left to right."""
+        return ()
+
+    def __iter__(self) -> Iterator["Formula"]:  # pragma: no cover - convenience
+        return iter(self.children)
+
+
+@dataclass(frozen=True, slots=True)
+class Const(Formula):
+    """``true`` or ``false``."""
+
+    value: bool
+    symbol = "const"
+
+
+@dataclass(frozen=True, slots=True)
+class Atom(Formula):
+    """An atomic proposition (``p1``, ``charging_station``, or a quoted ``"x > 3"``)."""
+
+    name: str
+    symbol = "atom"
+
+
+@dataclass(frozen=True, slots=True)
+class _Unary(Formula):
+    operand: Formula
+
+    @property
+    def children(self) -> tuple[Formula, ...]:
+        return (self.operand,)
+
+
+@dataclass(frozen=True, slots=True)
+class _Binary(Formula):
+    left: Formula
+    right: Formula
+
+    @property
+    def children(self) -> tuple[Formula, ...]:
+        return (self.left, self.right)
+
+
+@dataclass(frozen=True, slots=True)
+class _Nary(Formula):
+    operands: tuple[Formula, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.operands) < 2:
+            raise ValueError(f"{type(self).__name__} needs at least two operands; use and_/or_")
+
+    @property
+    def children(self) -> tuple[Formula, ...]:
+        return self.operands
+
+
+@dataclass(frozen=True, slots=True)
+class Not(_Unary):
+    """Negation ``! a``."""
+    symbol = "!"
+
+
+@dataclass(frozen=True, slots=True)
+class Next(_Unary):
+    """Next ``X a``."""
+    symbol = "X"
+
+
+@dataclass(frozen=True, slots=True)
+class Eventually(_Unary):
+    """Eventually ``F a``."""
+    symbol = "F"
+
+
+@dataclass(frozen=True, slots=True)
+class Always(_Unary):
+    """Always ``G a``."""
+    symbol = "G"
+
+
+@dataclass(frozen=True, slots=True)
+class And(_Nary):
+    """Conjunction of two or more operands (flat: no operand is an ``And``)."""
+    symbol = "&"
+
+
+@dataclass(frozen=True, slots=True)
+class Or(_Nary):
+    """Disjunction of two or more operands (flat: no operand is an ``Or``)."""
+    symbol = "|"
+
+
+@dataclass(frozen=True, slots=True)
+class Implies(_Binary):
+    """Implication ``a -> b``."""
+    symbol = "->"
+
+
+@dataclass(frozen=True, slots=True)
+class Equiv(_Binary):
+    """Equivalence ``a <-> b``."""
+    symbol = "<->"
+
+
+@dataclass(frozen=True, slots=True)
+class Xor(_Binary):
+    """Exclusive or ``a xor b``."""
+    symbol = "xor"
+
+
+@dataclass(frozen=True, slots=True)
+class Until(_Binary):
+    """Strong until ``a U b``."""
+    symbol = "U"
+
+
+@dataclass(frozen=True, slots=True)
+class Release(_Binary):
+    """Weak release ``a R b`` (``V`` in some tools)."""
+    symbol = "R"
+
+
+@dataclass(frozen=True, slots=True)
+class WeakUntil(_Binary):
+    """Weak until ``a W b``."""
+    symbol = "W"
+
+
+@dataclass(frozen=True, slots=True)
+class StrongRelease(_Binary):
+    """Strong release ``a M b``."""
+    symbol = "M"
+
+
+TRUE = Const(True)
+FALSE = Const(False)
+
+UNARY = (Not, Next, Eventually, Always)
+BINARY = (Implies, Equiv, Xor, Until, Release, WeakUntil, StrongRelease)
+NARY = (And, Or)
+TEMPORAL = (Next, Eventually, Always, Until, Release, WeakUntil, StrongRelease)
+
+
+def _flatten(cls, items, span):
+    ops: list[Formula] = []
+    for f in items:
+        if isinstance(f, cls):
+            ops.extend(f.operands)
+        else:
+            ops.append(f)
+    if len(ops) == 1:
+        return ops[0]
+    return cls(tuple(ops), span=span)
+
+
+def and_(*operands: Formula, span: Span | None = None) -> Formula:
+    """Conjunction of ``operands``, flattened; one operand is returned as it is.
+
+    Examples
+    --------
+    >>> from ltlplan.logic.syntax import Atom, and_
+    >>> and_(Atom("a"), and_(Atom("b"), Atom("c")))
+    And(operands=(Atom(name='a'), Atom(name='b'), Atom(name='c')))
+    >>> and_()
+    Const(value=True)
+    """
+    if not operands:
+        return TRUE
+    return _flatten(And, operands, span)
+
+
+def or_(*operands: Formula, span: Span | None = None) -> Formula:
+    """Disjunction of ``operands``, flattened; one operand is returned as it is.
+
+    Examples
+    --------
+    >>> from ltlplan.logic.syntax import Atom, or_
+    >>> or_(Atom("a"), Atom("b"))
+    Or(operands=(Atom(name='a'), Atom(name='b')))
+    >>> or_()
+    Const(value=False)
+    """
+    if not operands:
+        return FALSE
+    return _flatten(Or, operands, span)
+
+
+def not_(operand: Formula, span: Span | None = None) -> Not:
+    """Negation node (no simplification).
+
+    Examples
+    --------
+    >>> from ltlplan.logic.syntax import Atom, not_
+    >>> not_(Atom("a"))
+    Not(operand=Atom(name='a'))
+    """
+    return Not(operand, span=span)
+
+
+def iter_subformulas(f: Formula) -> Iterator[Formula]:
+    """All subformulas of ``f`` in pre-order, without recursion.
+
+    Examples
+    --------
+    >>> from ltlplan.logic.syntax import Atom, Until
+    >>> [type(g).__name__ for g in iter_subformulas(Until(Atom("a"), Atom("b")))]
+    ['Until', 'Atom', 'Atom']
+    """
+    stack = [f]
+    while stack:
+        g = stack.pop()
+        yield g
+        stack.extend(reversed(g.children))
