@@ -1,0 +1,174 @@
+"""The validated, frozen in-memory form of a mission file.
+
+:func:`ltlplan.load_mission` builds a :class:`Mission` from YAML; everything in it has been
+checked (names resolved, dimensions matched, formulas parsed and classified), so later stages
+(planning, control, execution) can rely on it.  A mission can also be built by hand in Python.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..logic.syntax import Formula
+from ..planning.predicates import Predicate, evaluate, letter_at
+
+__all__ = ["Mission", "Specification", "ControllerSpec", "SimulationSpec"]
+
+
+@dataclass(frozen=True)
+class Specification:
+    """The temporal-logic part of a mission.
+
+    Attributes
+    ----------
+    cosafe : Formula
+        What must eventually happen (syntactically co-safe; as parsed).
+    safe : Formula or None
+        What must always hold (syntactically safe; as parsed), or None.
+    cosafe_text, safe_text : str
+        The formulas as written in the file.
+    exclusive : tuple of frozenset of str
+        Groups of predicates of which at most one is true in any letter the workspace can
+        produce.  Default: one group with all tracking predicates (the paper's assumption).
+    constraints : tuple of Formula
+        Further propositional formulas over predicate names that every producible letter
+        satisfies (e.g. ``!(p1 & p4)``).
+    """
+
+    cosafe: Formula
+    safe: Formula | None
+    cosafe_text: str
+    safe_text: str | None
+    exclusive: tuple[frozenset[str], ...] = ()
+    constraints: tuple[Formula, ...] = ()
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """Which registered controller solves the sub-problems, and its keyword parameters.
+
+    Attributes
+    ----------
+    name : str
+        Registry name (``ltlplan.control.get(name)``).
+    params : mapping
+        Keyword arguments for the controller's constructor.
+    """
+
+    name: str = "barrier-actor-critic"
+    params: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+
+    def build(self):
+        """A fresh controller instance ``get(name)(**params)``."""
+        from ..control import get
+
+        return get(self.name)(**dict(self.params))
+
+
+@dataclass(frozen=True)
+class SimulationSpec:
+    """Time limits and solver settings of a run.
+
+    Attributes
+    ----------
+    stage_time : float
+        Longest simulated time a stage may take before it times out [s].
+    total_time : float
+        Longest simulated time of the whole mission [s].
+    hold_time : float
+        Time to keep running after the co-safe part is satisfied, to show that the safe part
+        still holds [s].
+    horizon : float
+        Horizon over which references are checked to stay inside the safety set [s].
+    rtol, atol : float
+        Integrator tolerances.
+    max_step : float or None
+        Largest integrator step [s].
+    seed : int or None
+        Seed of the controller's random numbers (exploration, random init).
+    warm_start : bool
+        Reuse the learned weights of the previous stage where dimensions match.
+    free_state_bound : float
+        Bound ``|x_i| <= M`` added for states that no region constrains, so that the barrier's
+        ``A`` has full column rank (the paper's remark).
+    """
+
+    stage_time: float = 60.0
+    total_time: float = 300.0
+    hold_time: float = 5.0
+    horizon: float = 100.0
+    rtol: float = 1e-6
+    atol: float = 1e-8
+    max_step: float | None = None
+    seed: int | None = 0
+    warm_start: bool = True
+    free_state_bound: float = 1e3
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A validated mission.
+
+    Attributes
+    ----------
+    name : str
+        Mission name (used for the output folder).
+    system : ControlAffine
+        The plant ``xdot = f(x) + g(x) u``.
+    initial_state : ndarray of shape (n,)
+        Read-only.
+    trajectories : mapping str -> Reference
+        Named reference trajectories (exosystems), in global mission time.
+    regions : mapping str -> Polytope
+        Named polytopes in the full state space (a region written over a subset of the states
+        has zero columns for the others).
+    predicates : mapping str -> TrackPredicate | InsidePredicate
+    specification : Specification
+    controller : ControllerSpec
+    simulation : SimulationSpec
+    path : str or None
+        The file it was loaded from.
+    locations : mapping str -> (line, column)
+        Where each key path (``predicates.p1.epsilon``) stands in the file (1-based), so that
+        later stages can point at the source of a problem.
+    """
+
+    name: str
+    system: Any
+    initial_state: np.ndarray
+    trajectories: Mapping[str, Any]
+    regions: Mapping[str, Any]
+    predicates: Mapping[str, Predicate]
+    specification: Specification
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    simulation: SimulationSpec = field(default_factory=SimulationSpec)
+    path: str | None = None
+    locations: Mapping[str, tuple[int, int]] = field(default_factory=lambda: MappingProxyType({}))
+
+    def __post_init__(self) -> None:
+        x0 = np.array(self.initial_state, dtype=float)
+        x0.setflags(write=False)
+        object.__setattr__(self, "initial_state", x0)
+        for name in ("trajectories", "regions", "predicates", "locations"):
+            object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the state components."""
+        return tuple(self.system.state_names)
+
+    def where(self, key: str) -> tuple[int | None, int | None]:
+        """(line, column) of a key path in the source file, or (None, None)."""
+        return self.locations.get(key, (None, None))
+
+    def evaluate(self, t: np.ndarray, x: np.ndarray) -> dict[str, np.ndarray]:
+        """Truth values of every predicate along ``(t (T,), x (T, n))``: name -> (T,) bool."""
+        return evaluate(self.predicates, self.trajectories, self.regions, t, x)
+
+    def letter(self, t: float, x: np.ndarray) -> frozenset[str]:
+        """The letter (set of true predicates) at time ``t`` and state ``x`` (n,)."""
+        return letter_at(self.predicates, self.trajectories, self.regions, t, x)
