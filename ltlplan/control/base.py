@@ -1,0 +1,369 @@
+"""The controller protocol, the tracking sub-problem, the result type and the registry.
+
+A controller is a class with keyword-only hyperparameters stored unchanged
+(scikit-learn style: ``inspect.signature(cls)`` lists them), a
+``check_params()`` that validates them without a problem, and
+
+* ``learn(problem, x0, duration, t0=0.0, *, monitor=None, initial_weights=None)``
+* ``run(problem, x0, duration, t0=0.0, *, monitor=None)``
+
+both returning a :class:`LearningResult`.  Learned state ends in ``_``
+(``critic_weights_``, ``actor_weights_``, ``basis_labels_``) and
+``value(t, x)`` / ``policy(t, x)`` evaluate the learned value and policy.
+
+Controllers are found by name with :func:`get` (built-ins plus third-party
+classes advertised in the entry-point group ``ltlplan.controllers``).
+
+Examples
+--------
+>>> from ltlplan.control import available, get
+>>> "barrier-actor-critic" in available()
+True
+>>> get("barrier-actor-critic").__name__
+'BarrierActorCritic'
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Any, Callable, Protocol, runtime_checkable
+
+import numpy as np
+
+from ..errors import ControllerError
+from ..systems.dynamics import ControlAffine, Reference
+from ..systems.polytope import Polytope
+
+__all__ = ["TrackingProblem", "LearningResult", "Controller", "Monitor", "register", "get",
+           "available", "ENTRY_POINT_GROUP"]
+
+#: ``monitor(t, x) -> bool``: called after every accepted solver step and at every event;
+#: returning True stops the run there.
+Monitor = Callable[[float, np.ndarray], bool]
+
+#: entry-point group for third-party controllers
+ENTRY_POINT_GROUP = "ltlplan.controllers"
+
+# the modules that register the built-in controllers
+_BUILTIN_MODULES = ("ltlplan.control.actor_critic", "ltlplan.control.baselines")
+
+
+# ---------------------------------------------------------------------- the sub-problem
+@dataclass(frozen=True)
+class TrackingProblem:
+    """One tracking sub-problem: track ``reference`` with ``system`` inside ``safe_set``.
+
+    Parameters
+    ----------
+    system : ControlAffine
+    reference : Reference
+        Must have ``reference.dim == system.n``.
+    safe_set : Polytope or None
+        ``None``: no safety set (the barrier transformation is the identity).
+
+    Notes
+    -----
+    Construction checks only the dimensions; :meth:`validate` (called by every
+    controller's ``learn``/``run``) also checks that ``x0`` is strictly inside the
+    safe set and that the reference stays strictly inside it over the horizon
+    (on a grid of at least 2001 points, and at least 20 per unit of time), naming
+    the time and the violated row.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ltlplan.systems import get_model, Reference, Polytope
+    >>> p = TrackingProblem(get_model("paper"), Reference.constant([0.0, 0.0]),
+    ...                     Polytope.box([-1, -1], [1, 1]))
+    >>> p.validate(np.array([0.5, 0.0]), 0.0, 10.0)
+    >>> p.validate(np.array([1.5, 0.0]), 0.0, 10.0)
+    Traceback (most recent call last):
+    ...
+    ltlplan.errors.ControllerError: initial state x0 = [1.5, 0.0] is not strictly inside the safe set: row 0 (x1) violated by 0.5
+    """
+
+    system: ControlAffine
+    reference: Reference
+    safe_set: Polytope | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.system, ControlAffine):
+            raise ControllerError(f"system must be a ControlAffine, got {type(self.system).__name__}")
+        if not isinstance(self.reference, Reference):
+            raise ControllerError(f"reference must be a Reference, got {type(self.reference).__name__}")
+        if self.reference.dim != self.system.n:
+            raise ControllerError(f"reference dimension {self.reference.dim} does not match the "
+                                  f"system's {self.system.n} states {list(self.system.state_names)}")
+        if self.safe_set is not None:
+            if not isinstance(self.safe_set, Polytope):
+                raise ControllerError(f"safe_set must be a Polytope or None, got {type(self.safe_set).__name__}")
+            if self.safe_set.n != self.system.n:
+                raise ControllerError(f"safe set has dimension {self.safe_set.n} but the system has "
+                                      f"{self.system.n} states")
+
+    def _row_label(self, i: int) -> str:
+        assert self.safe_set is not None
+        name = self.safe_set.names[i]
+        if name == f"row {i}" and np.count_nonzero(self.safe_set.A[i]) == 1:
+            j = int(np.flatnonzero(self.safe_set.A[i])[0])
+            return f"{name} ({self.system.state_names[j]})"
+        return name
+
+    def validate(self, x0: np.ndarray, t0: float, duration: float) -> None:
+        """Check ``x0`` and the reference over ``[t0, t0 + duration]``; raise ControllerError."""
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (self.system.n,):
+            raise ControllerError(f"x0 has shape {x0.shape}; expected ({self.system.n},) for states "
+                                  f"{list(self.system.state_names)}")
+        if not np.all(np.isfinite(x0)):
+            raise ControllerError(f"x0 = {x0.tolist()} is not finite")
+        if not (np.isfinite(t0) and np.isfinite(duration)) or duration <= 0:
+            raise ControllerError(f"duration must be finite and positive and t0 finite "
+                                  f"(got t0 = {t0}, duration = {duration})")
+        P = self.safe_set
+        if P is None:
+            return
+        bad = P.violated_row(x0)
+        if bad is not None:
+            i, _, d = bad
+            raise ControllerError(f"initial state x0 = {x0.tolist()} is not strictly inside the safe set: "
+                                  f"{self._row_label(i)} violated by {-d:.3g}")
+        npts = int(max(2001, 20 * duration + 1))
+        ts = np.linspace(t0, t0 + duration, npts)
+        z = self.reference.sample(ts)
+        if not np.all(np.isfinite(z)):
+            j = int(np.flatnonzero(~np.all(np.isfinite(z), axis=1))[0])
+            raise ControllerError(f"reference {self.reference.name!r} is not finite at t = {ts[j]:.6g}")
+        marg = P.margin(z)
+        j = int(np.argmin(marg))
+        if marg[j] <= 0:
+            j = int(np.flatnonzero(marg <= 0)[0])
+            i, _, d = P.violated_row(z[j])
+            raise ControllerError(
+                f"reference {self.reference.name!r} leaves the safe set at t = {ts[j]:.6g} "
+                f"(z = {np.round(z[j], 6).tolist()}): {self._row_label(i)} violated by {-d:.3g}")
+
+
+# ---------------------------------------------------------------------- the result
+@dataclass(frozen=True)
+class LearningResult:
+    """What a controller run returns.  Arrays are samples at the accepted solver steps and
+    at the events (``T`` rows), in global mission time.
+
+    Attributes
+    ----------
+    t : ndarray (T,)
+        Sample times (increasing; an event time appears once).
+    x : ndarray (T, n)
+        Plant state.
+    z : ndarray (T, n)
+        Reference (integrated with the plant at the solver's tolerance).
+    u : ndarray (T, m)
+        Applied input, including exploration, after saturation (``|u_j| < lambda``).
+    u_hat : ndarray (T, m)
+        The actor's (held) output.
+    tracking_error : ndarray (T,)
+        ``||x - z||``.
+    event_times : ndarray (E,)
+        Sampling instants ``r_j`` (the first one is ``t0``).
+    n_steps : int
+        Accepted solver steps.
+    n_events : int
+        ``len(event_times)``.
+    min_inter_event_time, mean_inter_event_time : float
+        Over consecutive events (``nan`` with fewer than 2 events).
+    critic_history : ndarray (T, p)
+        Critic weights at each sample.
+    actor_history : ndarray (T, q)
+        Actor weights (flattened) at each sample.
+    critic_error : ndarray (T,)
+        Bellman residual ``e_c`` at each sample (with ``u_hat``).
+    min_safety_margin : float
+        ``Polytope.margin`` over all samples (``inf`` without a safe set).
+    max_abs_u : float
+        Largest ``|u_j|`` over all samples.
+    cost : float
+        Undiscounted accumulated running cost ``int (e_s^T Q e_s + R(u)) dt`` with the applied
+        input, integrated with the state.
+    stop_reason : str
+        ``"duration"``, ``"monitor"``, or ``"wall"`` (some ``|s_i|`` reached ``s_max``: the
+        state is numerically on a face of the safe set; the run stops there).
+    t_final : float
+    x_final : ndarray (n,)
+    critic_weights : ndarray (p,)
+    actor_weights : ndarray (q,)
+    basis_labels : tuple of str
+        Labels of the critic basis.
+    controller : str
+        Registered name of the controller.
+    notes : tuple of str
+        Remarks on the run (``"lambda = inf: sampled at every solver step"``...).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    z: np.ndarray
+    u: np.ndarray
+    u_hat: np.ndarray
+    tracking_error: np.ndarray
+    event_times: np.ndarray
+    n_steps: int
+    n_events: int
+    min_inter_event_time: float
+    mean_inter_event_time: float
+    critic_history: np.ndarray
+    actor_history: np.ndarray
+    critic_error: np.ndarray
+    min_safety_margin: float
+    max_abs_u: float
+    cost: float
+    stop_reason: str
+    t_final: float
+    x_final: np.ndarray
+    critic_weights: np.ndarray
+    actor_weights: np.ndarray
+    basis_labels: tuple[str, ...]
+    controller: str
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def weights(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(critic_weights, actor_weights)``: pass as ``initial_weights`` to the next stage."""
+        return self.critic_weights, self.actor_weights
+
+
+# ---------------------------------------------------------------------- the protocol
+@runtime_checkable
+class Controller(Protocol):
+    """What the mission executor needs from a controller class instance."""
+
+    def check_params(self) -> None:
+        """Validate every hyperparameter; raise ControllerError naming the parameter and value."""
+
+    def learn(self, problem: TrackingProblem, x0: np.ndarray, duration: float, t0: float = 0.0, *,
+              monitor: Monitor | None = None,
+              initial_weights: tuple[np.ndarray, np.ndarray] | None = None) -> LearningResult:
+        """Learn while controlling for ``duration`` from ``x0`` at ``t0``."""
+
+    def run(self, problem: TrackingProblem, x0: np.ndarray, duration: float, t0: float = 0.0, *,
+            monitor: Monitor | None = None) -> LearningResult:
+        """Deploy the learned policy (intermittently) without learning."""
+
+    def value(self, t: float, x: np.ndarray) -> float:
+        """Learned value at ``(t, x)``."""
+
+    def policy(self, t: float, x: np.ndarray) -> np.ndarray:
+        """Learned policy at ``(t, x)``."""
+
+
+class ParamsMixin:
+    """scikit-learn-style parameter handling for controller classes."""
+
+    @classmethod
+    def param_names(cls) -> list[str]:
+        """Keyword parameters of the constructor, in order."""
+        return [p.name for p in inspect.signature(cls).parameters.values()
+                if p.kind is inspect.Parameter.KEYWORD_ONLY]
+
+    def get_params(self) -> dict[str, Any]:
+        """The hyperparameters as given."""
+        return {name: getattr(self, name) for name in self.param_names()}
+
+    def __repr__(self) -> str:
+        sig = inspect.signature(type(self))
+        changed = [f"{k}={v!r}" for k, v in self.get_params().items()
+                   if not _same(v, sig.parameters[k].default)]
+        return f"{type(self).__name__}({', '.join(changed)})"
+
+
+def _same(a: Any, b: Any) -> bool:
+    try:
+        return bool(a == b) if not isinstance(a, np.ndarray) and not isinstance(b, np.ndarray) \
+            else bool(np.array_equal(a, b))
+    except Exception:
+        return False
+
+
+# ---------------------------------------------------------------------- the registry
+_REGISTRY: dict[str, type] = {}
+_loaded = False
+
+
+def register(name: str) -> Callable[[type], type]:
+    """Class decorator: make a controller class available as ``get(name)``.
+
+    Examples
+    --------
+    >>> @register("my-test-controller")
+    ... class Mine:
+    ...     pass
+    >>> get("my-test-controller") is Mine
+    True
+    >>> _ = _REGISTRY.pop("my-test-controller")
+    """
+    if not isinstance(name, str) or not name:
+        raise ControllerError(f"controller name must be a non-empty string, got {name!r}")
+
+    def deco(cls: type) -> type:
+        other = _REGISTRY.get(name)
+        if other is not None and other is not cls and \
+                (other.__module__, other.__qualname__) != (cls.__module__, cls.__qualname__):
+            raise ControllerError(f"controller name {name!r} is already registered by "
+                                  f"{other.__module__}.{other.__qualname__}")
+        _REGISTRY[name] = cls
+        cls.registered_name = name
+        return cls
+
+    return deco
+
+
+def _load_builtins() -> None:
+    global _loaded
+    if not _loaded:
+        _loaded = True
+        for mod in _BUILTIN_MODULES:
+            try:
+                importlib.import_module(mod)
+            except ModuleNotFoundError as exc:  # tolerated only while a module is not written yet
+                if exc.name != mod:
+                    raise
+
+
+def _entry_points() -> dict[str, metadata.EntryPoint]:
+    try:
+        eps = metadata.entry_points(group=ENTRY_POINT_GROUP)
+    except Exception:  # broken metadata must not break the built-ins
+        return {}
+    return {ep.name: ep for ep in eps}
+
+
+def available() -> list[str]:
+    """Names of the built-in and installed controllers, sorted."""
+    _load_builtins()
+    return sorted(set(_REGISTRY) | set(_entry_points()))
+
+
+def get(name: str) -> type:
+    """The controller class registered as ``name``.
+
+    Raises
+    ------
+    ControllerError
+        Unknown name; the message lists the valid ones.
+    """
+    _load_builtins()
+    if isinstance(name, str) and name in _REGISTRY:
+        return _REGISTRY[name]
+    eps = _entry_points()
+    if isinstance(name, str) and name in eps:
+        try:
+            cls = eps[name].load()
+        except Exception as exc:
+            raise ControllerError(f"controller {name!r} (entry point {eps[name].value}) failed to "
+                                  f"load: {type(exc).__name__}: {exc}") from exc
+        _REGISTRY.setdefault(name, cls)
+        return cls
+    raise ControllerError(f"unknown controller {name!r}; available: {', '.join(available())}")
