@@ -31,8 +31,10 @@ Examples
 >>> s = T.to_s(np.array([1.0, -29.0]))
 >>> np.allclose(T.to_x(s), [1.0, -29.0])
 True
->>> float(T.to_x(np.array([800.0, 0.0]))[0]) < 30.0     # no overflow, still inside
+>>> float(T.to_x(np.array([20.0, 0.0]))[0]) < 30.0      # inside for every moderate s
 True
+>>> float(T.to_x(np.array([800.0, 0.0]))[0])   # no overflow, but rounds onto the wall
+30.0
 """
 
 from __future__ import annotations
