@@ -1,0 +1,672 @@
+"""The deterministic finite automaton of good (or bad) prefixes.
+
+An :class:`Automaton` is immutable.  Its transition function is stored as a
+*shared multi-terminal decision diagram*: every state has a root, every
+internal node tests one atom, and the leaves are states.  Reading a letter is
+a walk from the state's root down to a leaf (at most one test per atom), so
+the automaton never enumerates the ``2**len(atoms)`` letters.  Edge guards
+(Boolean formulas over the atoms) are derived from the diagram on demand and
+kept small (an irredundant sum of products).
+
+Conventions
+-----------
+- States are the integers ``0 .. num_states - 1``; the initial state is ``0``;
+  the others are numbered in breadth-first order from it, successors taken in
+  a fixed order (letters without the first atom of the diagram before letters
+  with it), so the numbering is deterministic.
+- The automaton is *complete*: every state has a successor for every letter.
+  The rejecting sink (the state from which nothing is accepted any more) is a
+  state like any other and is **counted** in :attr:`num_states` when it
+  exists; :attr:`rejecting_sink` names it.
+- A letter is the set of atoms that are true; atoms not in :attr:`atoms` are
+  ignored, missing atoms are false.
+
+Examples
+--------
+>>> from ltlplan.logic.syntax import Atom, Eventually, and_
+>>> from ltlplan.automata import translate
+>>> a = translate(and_(Eventually(Atom("p1")), Eventually(Atom("p2"))))
+>>> a.num_states, a.initial, a.atoms
+(4, 0, ('p1', 'p2'))
+>>> a.accepts([{"p1"}, {"p2", "other"}])
+True
+>>> a.step(0, {"p1", "p2"}) == a.sink
+True
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Iterator, Sequence
+
+from ..logic.syntax import FALSE, TRUE, Atom, Formula, Not, and_, or_
+from .bdd import BDD
+
+__all__ = ["Automaton"]
+
+Letter = Iterable[str]
+
+
+def _atom_text(name: str) -> str:
+    if name and (name[0].islower() or name[0] == "_") and all(c.isalnum() or c == "_" for c in name) \
+            and name not in ("true", "false", "xor") and not _is_operator_word(name):
+        return name
+    return json.dumps(name)
+
+
+def _is_operator_word(name: str) -> bool:
+    return name in ("X", "F", "G", "U", "R", "W", "M", "V")
+
+
+@dataclass(frozen=True, eq=False)
+class Automaton:
+    """A complete deterministic automaton of good or bad prefixes (immutable).
+
+    Build one with :func:`ltlplan.translate`; do not call the constructor
+    yourself.
+
+    Attributes
+    ----------
+    atoms : tuple of str
+        The atoms of the formula, sorted.
+    num_states : int
+        Number of states, the rejecting sink included when there is one.
+    initial : int
+        Always ``0``.
+    accepting : frozenset of int
+        The accepting states.  For a minimal good-prefix automaton this is a
+        single accepting sink (or empty when no prefix is good).
+    prefixes : {"good", "bad"}
+        ``"good"``: accepts the good prefixes of a co-safe :attr:`formula`.
+        ``"bad"``: accepts the bad prefixes of a safe :attr:`formula`.
+    formula : Formula
+        The source formula (as given, not normalised).
+
+    Examples
+    --------
+    >>> from ltlplan.logic.syntax import Atom, Always
+    >>> from ltlplan.automata import translate
+    >>> bad = translate(Always(Atom("p")), prefixes="bad")
+    >>> bad.num_states, bad.accepts([{"p"}, set()]), bad.accepts([{"p"}])
+    (2, True, False)
+    """
+
+    atoms: tuple[str, ...]
+    num_states: int
+    accepting: frozenset[int]
+    prefixes: str
+    formula: Formula
+    #: atom of each diagram level (the diagram's variable order)
+    _order: tuple[str, ...] = field(repr=False)
+    #: internal diagram nodes ``(level, lo, hi)``; a reference ``r >= 0`` is a node,
+    #: ``r < 0`` is the leaf state ``~r``
+    _nodes: tuple[tuple[int, int, int], ...] = field(repr=False)
+    #: root reference of each state
+    _roots: tuple[int, ...] = field(repr=False)
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    initial = 0
+
+    # -- basic queries ----------------------------------------------------------------------
+    @property
+    def states(self) -> range:
+        """All states, ``range(num_states)``."""
+        return range(self.num_states)
+
+    def __repr__(self) -> str:
+        return (f"Automaton(prefixes={self.prefixes!r}, num_states={self.num_states}, "
+                f"atoms={self.atoms!r}, accepting={sorted(self.accepting)!r})")
+
+    def _check_state(self, q: int) -> None:
+        if not (isinstance(q, int) and 0 <= q < self.num_states):
+            raise ValueError(f"no state {q!r}: states are 0..{self.num_states - 1}")
+
+    def step(self, state: int, letter: Letter) -> int:
+        """The successor of ``state`` on ``letter`` (the set of true atoms).
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> a = translate(Eventually(Atom("p")))
+        >>> a.step(0, []), a.step(0, ["p", "q"])
+        (0, 1)
+        """
+        self._check_state(state)
+        return self._step(state, letter if isinstance(letter, (set, frozenset)) else set(letter))
+
+    def _step(self, state: int, letter) -> int:
+        nodes, order = self._nodes, self._order
+        r = self._roots[state]
+        while r >= 0:
+            level, lo, hi = nodes[r]
+            r = hi if order[level] in letter else lo
+        return ~r
+
+    def run(self, word: Iterable[Letter], state: int = 0) -> int:
+        """The state reached from ``state`` after reading ``word``.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> translate(Eventually(Atom("p"))).run([set(), {"p"}])
+        1
+        """
+        self._check_state(state)
+        for letter in word:
+            state = self._step(state, letter if isinstance(letter, (set, frozenset)) else set(letter))
+        return state
+
+    def accepts(self, word: Iterable[Letter]) -> bool:
+        """Whether the finite ``word`` (a sequence of letters) is accepted.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> a = translate(Eventually(Atom("p")))
+        >>> a.accepts([]), a.accepts([set(), {"p"}])
+        (False, True)
+        """
+        return self.run(word) in self.accepting
+
+    def successors(self, state: int) -> tuple[int, ...]:
+        """The distinct successors of ``state``, in the numbering order.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> translate(Eventually(Atom("p"))).successors(0)
+        (0, 1)
+        """
+        self._check_state(state)
+        return tuple(self._guard_bdds(state))
+
+    def is_sink(self, state: int) -> bool:
+        """Whether every letter leads from ``state`` back to itself.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> a = translate(Eventually(Atom("p")))
+        >>> a.is_sink(0), a.is_sink(1)
+        (False, True)
+        """
+        self._check_state(state)
+        return self._roots[state] == ~state
+
+    @property
+    def sink(self) -> int | None:
+        """The accepting sink (reached exactly by the accepted words), or None.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> translate(Eventually(Atom("p"))).sink
+        1
+        """
+        for q in sorted(self.accepting):
+            if self._roots[q] == ~q:
+                return q
+        return None
+
+    accepting_sink = sink
+
+    @property
+    def rejecting_sink(self) -> int | None:
+        """The rejecting sink (nothing is accepted from it any more), or None.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Until
+        >>> from ltlplan.automata import translate
+        >>> a = translate(Until(Atom("a"), Atom("b")))
+        >>> a.num_states, a.rejecting_sink
+        (3, 1)
+        """
+        for q in range(self.num_states):
+            if q not in self.accepting and self._roots[q] == ~q:
+                return q
+        return None
+
+    # -- guards -----------------------------------------------------------------------------
+    def _bdd(self) -> BDD:
+        b = self._cache.get("bdd")
+        if b is None:
+            b = self._cache["bdd"] = BDD()
+        return b
+
+    def _guard_bdds(self, state: int) -> dict[int, int]:
+        """``{successor: guard BDD}`` of ``state`` (BDD levels = diagram levels)."""
+        key = ("g", state)
+        hit = self._cache.get(key)
+        if hit is not None:
+            return hit
+        b = self._bdd()
+        nodes = self._nodes
+        memo: dict[int, dict[int, int]] = {}
+        order: list[int] = []
+
+        def visit(r: int) -> dict[int, int]:
+            if r < 0:
+                return {~r: 1}
+            m = memo.get(r)
+            if m is not None:
+                return m
+            level, lo, hi = nodes[r]
+            dl, dh = visit(lo), visit(hi)
+            out: dict[int, int] = {}
+            for s in dl.keys() | dh.keys():
+                out[s] = b.mk(level, dl.get(s, 0), dh.get(s, 0))
+            memo[r] = out
+            return out
+
+        raw = visit(self._roots[state])
+        # successors in the numbering order: depth-first, low branch first
+        seen: set[int] = set()
+        stack = [self._roots[state]]
+        while stack:
+            r = stack.pop()
+            if r < 0:
+                if ~r not in seen:
+                    seen.add(~r)
+                    order.append(~r)
+                continue
+            _, lo, hi = nodes[r]
+            stack.append(hi)
+            stack.append(lo)
+        result = {s: raw[s] for s in order}
+        self._cache[key] = result
+        return result
+
+    def _cubes(self, g: int) -> list[tuple[tuple[str, bool], ...]]:
+        """Guard BDD -> sorted list of cubes of ``(atom, positive)`` (an irredundant cover)."""
+        key = ("c", g)
+        hit = self._cache.get(key)
+        if hit is None:
+            order = self._order
+            cubes = [tuple(sorted((order[v], pos) for v, pos in cube)) for cube in self._bdd().isop(g)]
+            hit = self._cache[key] = sorted(cubes, key=lambda c: (len(c), c))
+        return hit
+
+    def _guard_formula(self, g: int) -> Formula:
+        key = ("f", g)
+        hit = self._cache.get(key)
+        if hit is None:
+            terms = [and_(*[Atom(a) if pos else Not(Atom(a)) for a, pos in cube])
+                     for cube in self._cubes(g)]
+            hit = self._cache[key] = or_(*terms)
+        return hit
+
+    def _guard_label(self, g: int) -> str:
+        cubes = self._cubes(g)
+        if not cubes:
+            return "false"
+        if cubes == [()]:
+            return "true"
+        parts = []
+        for cube in cubes:
+            lits = [(_atom_text(a) if pos else "!" + _atom_text(a)) for a, pos in cube]
+            text = " & ".join(lits)
+            parts.append(f"({text})" if len(lits) > 1 and len(cubes) > 1 else text)
+        return " | ".join(parts)
+
+    def _guard_hoa(self, g: int) -> str:
+        cubes = self._cubes(g)
+        if not cubes:
+            return "f"
+        if cubes == [()]:
+            return "t"
+        index = {a: i for i, a in enumerate(self.atoms)}
+        return " | ".join("&".join(f"{'' if pos else '!'}{index[a]}" for a, pos in cube)
+                          for cube in cubes)
+
+    def guard(self, source: int, target: int) -> Formula:
+        """The letters leading from ``source`` to ``target``, as a formula over the atoms.
+
+        ``FALSE`` when there is no such edge.  Guards of the edges leaving a
+        state are pairwise disjoint and their disjunction is ``TRUE``.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> a = translate(Eventually(Atom("p")))
+        >>> a.guard(0, 1), a.guard(0, 0), a.guard(1, 0)
+        (Atom(name='p'), Not(operand=Atom(name='p')), Const(value=False))
+        """
+        self._check_state(source)
+        self._check_state(target)
+        g = self._guard_bdds(source).get(target)
+        return FALSE if g is None else self._guard_formula(g)
+
+    def label(self, source: int, target: int) -> str:
+        """The guard of ``source -> target`` as text (``"false"`` if no edge).
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> translate(Eventually(Atom("p"))).label(0, 0)
+        '!p'
+        """
+        self._check_state(source)
+        self._check_state(target)
+        g = self._guard_bdds(source).get(target)
+        return "false" if g is None else self._guard_label(g)
+
+    def edges(self, state: int | None = None) -> Iterator[tuple[int, int, Formula]]:
+        """The edges ``(source, target, guard)``, of one state or of all, in order.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> [(s, t) for s, t, g in translate(Eventually(Atom("p"))).edges()]
+        [(0, 0), (0, 1), (1, 1)]
+        """
+        sources: Sequence[int] = self.states if state is None else (state,)
+        for q in sources:
+            self._check_state(q)
+            for s, g in self._guard_bdds(q).items():
+                yield q, s, self._guard_formula(g)
+
+    @property
+    def num_edges(self) -> int:
+        """Number of edges (pairs of states joined by at least one letter)."""
+        n = self._cache.get("num_edges")
+        if n is None:
+            n = 0
+            nodes = self._nodes
+            for q in range(self.num_states):
+                seen = set()
+                stack = [self._roots[q]]
+                visited: set[int] = set()
+                while stack:
+                    r = stack.pop()
+                    if r < 0:
+                        seen.add(r)
+                    elif r not in visited:
+                        visited.add(r)
+                        stack.append(nodes[r][1])
+                        stack.append(nodes[r][2])
+                n += len(seen)
+            self._cache["num_edges"] = n
+        return n
+
+    # -- export -----------------------------------------------------------------------------
+    def to_networkx(self):
+        """A plain ``networkx.DiGraph`` of the automaton.
+
+        Node attribute ``accepting`` (bool); edge attributes ``guard``
+        (Formula) and ``label`` (str); graph attributes ``initial`` (int),
+        ``atoms`` (tuple of str) and ``prefixes`` (str).
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> g = translate(Eventually(Atom("p"))).to_networkx()
+        >>> g.graph["initial"], g.nodes[1]["accepting"], g.edges[0, 1]["label"]
+        (0, True, 'p')
+        """
+        import networkx as nx
+
+        g = nx.DiGraph(initial=self.initial, atoms=self.atoms, prefixes=self.prefixes)
+        for q in self.states:
+            g.add_node(q, accepting=q in self.accepting)
+        for q in self.states:
+            for s, b in self._guard_bdds(q).items():
+                g.add_edge(q, s, guard=self._guard_formula(b), label=self._guard_label(b))
+        return g
+
+    def to_hoa(self, name: str | None = None) -> str:
+        """The automaton in the Hanoi Omega-Automata format (HOA v1).
+
+        - ``prefixes="good"``: a deterministic, complete, *terminal* Büchi
+          automaton of the co-safe formula: the accepting sink carries the
+          acceptance mark ``{0}`` (``Acceptance: 1 Inf(0)``).
+        - ``prefixes="bad"``: a deterministic *monitor* of the safe formula
+          (``Acceptance: 0 t``) over the states that are not bad: the bad
+          sink is left out, so a missing edge means a bad prefix.
+
+        State names ``"qN"`` are the automaton's state numbers.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> print(translate(Eventually(Atom("p"))).to_hoa())  # doctest: +NORMALIZE_WHITESPACE
+        HOA: v1
+        name: "good prefixes of F p"
+        States: 2
+        Start: 0
+        AP: 1 "p"
+        acc-name: Buchi
+        Acceptance: 1 Inf(0)
+        properties: trans-labels explicit-labels state-acc deterministic complete terminal
+        --BODY--
+        State: 0 "q0"
+        [!0] 0
+        [0] 1
+        State: 1 "q1" {0}
+        [t] 1
+        --END--
+        """
+        text = _formula_text(self.formula)
+        if self.prefixes == "good":
+            keep = list(self.states)
+        else:
+            keep = [q for q in self.states if q not in self.accepting]
+        index = {q: i for i, q in enumerate(keep)}
+        title = name if name is not None else (
+            f"good prefixes of {text}" if self.prefixes == "good" else f"monitor of {text}")
+        out = ["HOA: v1", f"name: {json.dumps(title, ensure_ascii=False)}", f"States: {len(keep)}"]
+        if keep and 0 in index:
+            out.append("Start: 0")
+        out.append(f"AP: {len(self.atoms)}" + "".join(" " + json.dumps(a, ensure_ascii=False)
+                                                       for a in self.atoms))
+        if self.prefixes == "good":
+            out += ["acc-name: Buchi", "Acceptance: 1 Inf(0)",
+                    "properties: trans-labels explicit-labels state-acc deterministic complete terminal"]
+        else:
+            complete = len(keep) == self.num_states
+            out += ["acc-name: all", "Acceptance: 0 t",
+                    "properties: trans-labels explicit-labels state-acc deterministic"
+                    + (" complete" if complete else "")]
+        out.append("--BODY--")
+        for q in keep:
+            mark = " {0}" if (self.prefixes == "good" and q in self.accepting) else ""
+            out.append(f'State: {index[q]} "q{q}"{mark}')
+            for s, g in self._guard_bdds(q).items():
+                if s in index:
+                    out.append(f"[{self._guard_hoa(g)}] {index[s]}")
+        out.append("--END--")
+        return "\n".join(out) + "\n"
+
+    def to_dot(self) -> str:
+        """The automaton in Graphviz DOT (accepting states double-circled).
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import translate
+        >>> print(translate(Eventually(Atom("p"))).to_dot())
+        digraph automaton {
+          rankdir=LR;
+          node [shape=circle];
+          init [shape=point, label=""];
+          init -> 0;
+          0 [label="0"];
+          1 [label="1", shape=doublecircle];
+          0 -> 0 [label="!p"];
+          0 -> 1 [label="p"];
+          1 -> 1 [label="true"];
+        }
+        """
+        out = ["digraph automaton {", "  rankdir=LR;", "  node [shape=circle];",
+               '  init [shape=point, label=""];', "  init -> 0;"]
+        for q in self.states:
+            extra = ", shape=doublecircle" if q in self.accepting else ""
+            out.append(f'  {q} [label="{q}"{extra}];')
+        for q in self.states:
+            for s, g in self._guard_bdds(q).items():
+                out.append(f"  {q} -> {s} [label={json.dumps(self._guard_label(g), ensure_ascii=False)}];")
+        out.append("}")
+        return "\n".join(out)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready description (see :meth:`to_json`)."""
+        states = []
+        for q in self.states:
+            edges = [{"to": s, "guard": self._guard_label(g),
+                      "cubes": [[a if pos else "!" + a for a, pos in cube] for cube in self._cubes(g)]}
+                     for s, g in self._guard_bdds(q).items()]
+            states.append({"id": q, "accepting": q in self.accepting, "edges": edges})
+        return {"format": "ltlplan-automaton", "version": 1, "prefixes": self.prefixes,
+                "formula": _formula_text(self.formula), "atoms": list(self.atoms),
+                "initial": self.initial, "num_states": self.num_states,
+                "order": list(self._order), "states": states}
+
+    def to_json(self, indent: int | None = None) -> str:
+        """The automaton as JSON text; :meth:`from_json` reads it back.
+
+        Each edge carries its guard as text and as a list of cubes (each a
+        list of literals ``"p"`` / ``"!p"``); ``from_json`` uses the cubes.
+
+        Examples
+        --------
+        >>> from ltlplan.logic.syntax import Atom, Eventually
+        >>> from ltlplan.automata import Automaton, translate
+        >>> a = translate(Eventually(Atom("p")))
+        >>> b = Automaton.from_json(a.to_json())
+        >>> b == a, b.accepts([{"p"}])
+        (True, True)
+        """
+        return json.dumps(self.to_dict(), indent=indent, ensure_ascii=False)
+
+    @classmethod
+    def from_json(cls, text: str) -> "Automaton":
+        """Read an automaton written by :meth:`to_json`.
+
+        The formula is parsed back with :func:`ltlplan.logic.parser.parse`.
+        """
+        data = json.loads(text)
+        if not isinstance(data, dict) or data.get("format") != "ltlplan-automaton":
+            raise ValueError("not an ltlplan automaton JSON document")
+        from ..logic.parser import parse
+
+        order = tuple(data.get("order") or data["atoms"])
+        level_of = {a: i for i, a in enumerate(order)}
+        b = BDD()
+        n = int(data["num_states"])
+        tables: list[dict[int, int]] = []
+        for st in data["states"]:
+            table: dict[int, int] = {}
+            for e in st["edges"]:
+                g = 0
+                for cube in e["cubes"]:
+                    c = 1
+                    for lit in cube:
+                        neg = lit.startswith("!")
+                        c = b.and_(c, b.var_node(level_of[lit[1:] if neg else lit], not neg))
+                    g = b.or_(g, c)
+                table[int(e["to"])] = g
+            tables.append(table)
+        nodes, roots = _diagram_from_guards(b, tables)
+        return cls(atoms=tuple(sorted(data["atoms"])), num_states=n,
+                   accepting=frozenset(st["id"] for st in data["states"] if st["accepting"]),
+                   prefixes=data["prefixes"], formula=parse(data["formula"]),
+                   _order=order, _nodes=nodes, _roots=roots)
+
+    # -- comparison -------------------------------------------------------------------------
+    def _key(self):
+        return (self.atoms, self._order, self.num_states, self.accepting, self.prefixes,
+                self._nodes, self._roots)
+
+    def __eq__(self, other: object) -> bool:
+        """Structural equality (same numbering, same transitions, same acceptance)."""
+        if not isinstance(other, Automaton):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+
+def _diagram_from_guards(b: BDD, tables: list[dict[int, int]]):
+    """Shared multi-terminal diagram from per-state ``{target: guard BDD}`` tables."""
+    unique: dict[tuple[int, int, int], int] = {}
+    nodes: list[tuple[int, int, int]] = []
+    memo: dict[tuple, int] = {}
+
+    def build(pairs: tuple[tuple[int, int], ...]) -> int:
+        # pairs: (target, guard) with guards partitioning the remaining letters
+        live = tuple((t, g) for t, g in pairs if g != 0)
+        hit = memo.get(live)
+        if hit is not None:
+            return hit
+        if not live:
+            raise ValueError("incomplete automaton in JSON (a letter has no successor)")
+        if len(live) == 1:
+            if live[0][1] != 1:
+                raise ValueError("incomplete automaton in JSON (a letter has no successor)")
+            return ~live[0][0]
+        level = min(b.level[g] for _, g in live)
+        lo = build(tuple((t, b.cofactors(g, level)[0]) for t, g in live))
+        hi = build(tuple((t, b.cofactors(g, level)[1]) for t, g in live))
+        if lo == hi:
+            r = lo
+        else:
+            key = (level, lo, hi)
+            r = unique.get(key)
+            if r is None:
+                r = unique[key] = len(nodes)
+                nodes.append(key)
+        memo[live] = r
+        return r
+
+    roots = [build(tuple(sorted(t.items()))) for t in tables]
+    return canonical_diagram(nodes, roots)
+
+
+def canonical_diagram(nodes, roots):
+    """Renumber a reduced shared diagram canonically (post-order from the roots, low first).
+
+    Two reduced diagrams of the same transition function over the same
+    variable order become equal tuples.
+    """
+    new_index: dict[int, int] = {}
+    out: list[tuple[int, int, int]] = []
+    for root in roots:
+        if root < 0 or root in new_index:
+            continue
+        stack = [(root, False)]
+        while stack:
+            r, done = stack.pop()
+            if r < 0 or (r in new_index):
+                continue
+            level, lo, hi = nodes[r]
+            if done:
+                new_index[r] = len(out)
+                out.append((level, lo if lo < 0 else new_index[lo], hi if hi < 0 else new_index[hi]))
+            else:
+                stack.append((r, True))
+                stack.append((hi, False))
+                stack.append((lo, False))
+    new_roots = tuple(r if r < 0 else new_index[r] for r in roots)
+    return tuple(out), new_roots
+
+
+def _formula_text(f: Formula) -> str:
+    try:
+        from ..logic.printing import to_string
+    except ImportError:  # pragma: no cover - the printer is another stage's module
+        from .translate import _fallback_text
+        return _fallback_text(f)
+    return to_string(f)
