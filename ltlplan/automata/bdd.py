@@ -18,7 +18,7 @@ Examples
 >>> b.or_(f, b.and_(x, y)) == x          # canonical: x & !y | x & y is x
 True
 >>> b.isop(b.or_(x, y))
-[((0, True),), ((0, False), (1, True))]
+[((0, True),), ((1, True),)]
 """
 
 from __future__ import annotations
