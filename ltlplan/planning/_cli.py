@@ -1,0 +1,110 @@
+"""``ltlplan plan MISSION.yaml [--json FILE]``: print the plan of a mission as a table.
+
+Examples
+--------
+>>> import argparse
+>>> parser = argparse.ArgumentParser(prog="ltlplan")
+>>> register(parser.add_subparsers(dest="command"))
+>>> args = parser.parse_args(["plan", "m.yaml", "--json", "plan.json"])
+>>> args.mission, args.json
+('m.yaml', 'plan.json')
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import LtlplanError
+from .letters import format_letter
+
+__all__ = ["register", "format_plan"]
+
+
+def register(subparsers) -> None:
+    """Add the ``plan`` sub-command."""
+    p = subparsers.add_parser(
+        "plan", help="plan a mission: the stages the controller will solve",
+        description="Translate the mission's formulas, search the cheapest accepting path over "
+                    "the letters the workspace can produce, and print it as stages.")
+    p.add_argument("mission", help="mission file (YAML)")
+    p.add_argument("--json", metavar="FILE", help="also write the plan as JSON to FILE ('-': stdout)")
+    p.set_defaults(handler=_handle)
+
+
+def _state(q) -> str:
+    return "-" if q is None else str(q)
+
+
+def format_plan(plan) -> str:
+    """The plan as a text table with the automata sizes and the warnings.
+
+    Parameters
+    ----------
+    plan : Plan
+
+    Returns
+    -------
+    str
+    """
+    spec = plan.mission.specification
+    C, S = plan.cosafe, plan.safe
+    lines = [f"mission {plan.mission.name}"]
+    lines.append(f"  co-safe: {spec.cosafe_text}  ({C.num_states} states, good prefixes; "
+                 "rejecting sink counted)")
+    if S is not None:
+        lines.append(f"  safe:    {spec.safe_text}  ({S.num_states} states, bad prefixes)")
+    else:
+        lines.append("  safe:    none")
+    lines.append(f"  letters: {len(plan.allowed_letters)} producible: "
+                 + " ".join(format_letter(a) for a in plan.allowed_letters[:16])
+                 + (" ..." if len(plan.allowed_letters) > 16 else ""))
+    start = f"({_state(plan.start[0])}, {_state(plan.start[1])})"
+    lines.append(f"  start:   {start} at t0 = {plan.t0:g}, x0 = {plan.x0.tolist()}")
+    header = ("stage", "source -> target", "safe", "goal", "trajectory", "safe set", "avoid",
+              "weight")
+    rows = []
+    for st in plan.stages:
+        if st.safe_set is None:
+            sset = "-"
+        else:
+            sset = " & ".join(st.inside) + f" ({st.safe_set.k} rows)"
+        rows.append((str(st.index), f"{st.source} -> {st.target}",
+                     f"{_state(st.safe_source)} -> {_state(st.safe_target)}",
+                     st.goal or "(stay)", st.trajectory or ("centre" if st.goal else "-"),
+                     sset, ", ".join(st.avoid) or "-", f"{st.weight:.4g}"))
+    widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h)
+              for i, h in enumerate(header)]
+    lines.append("")
+    lines.append("  ".join(h.ljust(w) for h, w in zip(header, widths)).rstrip())
+    for r in rows:
+        lines.append("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    if not rows:
+        lines.append("(no stage: the co-safe part is already satisfied)")
+    lines.append("")
+    path = " -> ".join(f"({_state(q)}, {_state(s)})" for q, s in plan.path)
+    lines.append(f"path: {path}")
+    lines.append(f"cost: {plan.cost:.6g}; hold letter: {format_letter(plan.hold_letter)}")
+    for w in plan.warnings:
+        lines.append(f"warning: {w}")
+    return "\n".join(lines)
+
+
+def _handle(args: argparse.Namespace) -> int:
+    from ..mission.loader import load_mission
+    from .planner import plan as make_plan
+
+    mission = load_mission(args.mission)
+    result = make_plan(mission)
+    print(format_plan(result))
+    if args.json:
+        text = result.to_json()
+        if args.json == "-":
+            sys.stdout.write(text + "\n")
+        else:
+            try:
+                with open(args.json, "w", encoding="utf-8") as fh:
+                    fh.write(text + "\n")
+            except OSError as exc:
+                raise LtlplanError(f"cannot write the plan to {args.json}: {exc}") from None
+    return 0

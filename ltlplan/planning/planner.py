@@ -1,0 +1,734 @@
+"""Plan a mission: a shortest accepting path on the product automaton, cut into stages.
+
+:func:`plan` does, in order:
+
+1. **Letters.**  The letters the workspace can produce over the predicates of the two formulas
+   (:func:`ltlplan.planning.letters.producible_letters`): exclusive groups (default: the tracking
+   predicates pairwise exclusive, the paper's assumption) and constraints.
+2. **Automata.**  The co-safe formula's good-prefix DFA ``C`` and, if there is a safe formula, its
+   bad-prefix DFA ``S`` (:func:`ltlplan.translate`).
+3. **Product search graph.**  Nodes ``(q, s, position, last letter)``: ``q`` in ``C``, ``s`` in
+   ``S`` (None without a safe formula), *position* the goal the previous stage ended on (the
+   start, a predicate's trajectory, or a region's centre: it determines the weights), *last
+   letter* only when a formula uses ``X`` (see below), else None.  An edge reads one producible
+   letter; it is dropped when it enters a bad (accepting) state of ``S`` or a state of ``C``
+   from which no accepting state can be reached (the rejecting sink).  Letters with the same
+   target node are grouped and only the cheapest is kept, so the graph has at most
+   ``|C| |S| (goals + 1)`` nodes and ``|letters|`` edges per node.
+4. **Weights** (:mod:`ltlplan.planning.weights`): distance from the position to the set where the
+   edge's needed predicates hold, minimised over the horizon's time grid, plus a small constant
+   per stage.
+5. **Search.**  Dijkstra (networkx) to a virtual sink joined to every node whose ``q`` accepts
+   and whose product state has a *hold letter* (a letter that keeps ``q`` accepting and ``s``
+   unchanged, so the run can go on forever).  Ties are broken deterministically by (weight,
+   number of stages, sorted node/letter keys).
+6. **Stages.**  Every edge of the path that changes ``q`` ends a :class:`Stage`; edges that
+   keep ``q`` (the safety automaton moves, or a letter change without a new goal) belong to the
+   stage they are in.  Each stage gets its reference, safety polytope and monitored predicates,
+   and is checked: ``x0`` inside the first safety set, each reference inside its safety set
+   over the horizon.
+
+Sampling semantics (matters only for ``X``): a run is turned into letters *stutter-free*: a new
+letter is read each time the set of true predicates changes, so ``X a`` means "``a`` at the
+next change", not "at the next time step".  Formulas without ``X`` are stutter-invariant and
+the two readings agree; with ``X`` the planner never reads the same letter twice in a row and
+the plan carries a warning.
+
+The plan starts *before* the first letter is read: the letter at ``(t0, x0)`` is the run's first
+letter; if it already takes the first planned edge, that stage is complete at once (a warning
+says so).
+
+Examples
+--------
+>>> import numpy as np
+>>> import ltlplan
+>>> from ltlplan.mission.model import Mission, Specification
+>>> from ltlplan.planning.predicates import TrackPredicate, InsidePredicate
+>>> from ltlplan.systems import Polytope, Reference, get_model
+>>> spec = Specification(ltlplan.parse("F p2 & (!p2 U p1)"), ltlplan.parse("G p3"),
+...                      "F p2 & (!p2 U p1)", "G p3")
+>>> m = Mission("paper", get_model("paper"), np.array([1.0, -1.0]),
+...     trajectories={"z1": Reference.linear([[0, 0.5], [-0.5, 0]], [0, 0.5]),
+...                   "z2": Reference.constant([2.0, 2.0])},
+...     regions={"box": Polytope.box([-30, -30], [30, 30])},
+...     predicates={"p1": TrackPredicate("p1", "z1", 0.6, (0, 1)),
+...                 "p2": TrackPredicate("p2", "z2", 0.6, (0, 1)),
+...                 "p3": InsidePredicate("p3", "box")},
+...     specification=spec)
+>>> p = ltlplan.plan(m)
+>>> [(s.goal, s.avoid, s.inside) for s in p.stages]
+[('p1', ('p2',), ('p3',)), ('p2', (), ('p3',))]
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from ..errors import ControllerError, MissionError, NoAcceptingPathError
+from ..logic.syntax import FALSE, Formula
+from .letters import (DEFAULT_MAX_LETTERS, default_exclusive, format_letter, formula_atoms,
+                      letter_key, producible_letters, uses_next)
+from .weights import GRID_POINTS, STAGE_COST, STAY_COST, letter_distance, time_grid
+
+__all__ = ["Stage", "Plan", "plan"]
+
+_SINK = ("__sink__",)
+
+
+def _fmt(formula: Formula | None) -> str | None:
+    if formula is None:
+        return None
+    try:
+        from ..logic.printing import to_string
+    except ImportError:  # pragma: no cover - front end not installed
+        return repr(formula)
+    return to_string(formula)
+
+
+def _jsonable_state(q: Any) -> Any:
+    if q is None or isinstance(q, (bool, str)):
+        return q
+    if isinstance(q, (int, np.integer)):
+        return int(q)
+    return str(q)
+
+
+def _skey(q: Any) -> tuple:
+    if q is None:
+        return (0, 0, "")
+    if isinstance(q, (int, np.integer)):
+        return (1, int(q), "")
+    return (2, 0, str(q))
+
+
+def _ctx_key(ctx: tuple) -> tuple:
+    return tuple(tuple(sorted(c)) if isinstance(c, frozenset) else (c,) for c in ctx)
+
+
+def _polytope_dict(P) -> dict | None:
+    if P is None:
+        return None
+    return {"A": P.A.tolist(), "lower": P.lower.tolist(), "upper": P.upper.tolist(),
+            "names": list(P.names)}
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One sub-problem: go from co-safe state ``source`` to ``target`` by making ``goal`` true.
+
+    Attributes
+    ----------
+    index : int
+        1-based position in the plan.
+    source, target : state of the co-safe automaton
+    safe_source, safe_target : state of the safety automaton (None without a safe formula)
+        At the start and at the end of the stage.
+    letter : frozenset of str
+        The planned letter that takes the edge ``source -> target``.
+    goal : str or None
+        The predicate the edge makes true (a tracking predicate if there is one among the
+        needed ones, else an inside predicate); None when the edge makes nothing new true (it is
+        taken by making something false), in which case the stage keeps the previous reference.
+    trajectory : str or None
+        Name of the tracked trajectory (the goal's for a track predicate; None for a region
+        goal's constant reference).
+    reference : Reference
+        What the controller tracks: the goal's trajectory, or for an inside predicate a constant
+        reference at the centre of the goal region (intersected with the stage's safe regions
+        when they overlap; Chebyshev centre, unconstrained states such as velocities 0).
+    safe_set : Polytope or None
+        Intersection of the regions in ``inside``, with wide bounds ``|x_i| <= free_state_bound``
+        for states no region constrains (full column rank); None if no region must hold.
+    inside : tuple of str
+        Inside predicates true in every letter that keeps the run in ``source`` and in ``letter``.
+    avoid : tuple of str
+        Predicates false in every producible letter that keeps the run in ``source`` (excluding
+        those of ``letter``): to be monitored (the barrier cannot enforce them).
+    stay_guard : Formula
+        Guard of the self-loop of ``source`` in the co-safe automaton.
+    guard : Formula
+        Guard of the edge ``source -> target``.
+    weight : float
+        Sum of the weights of the product edges in the stage.
+    steps : tuple of frozenset
+        The letters the plan reads in the stage, the last one being ``letter``.
+    switch_time : float
+        Estimated time (on the planning grid) at which the goal is closest to the position the
+        stage starts from.
+    """
+
+    index: int
+    source: Any
+    target: Any
+    safe_source: Any
+    safe_target: Any
+    letter: frozenset
+    goal: str | None
+    trajectory: str | None
+    reference: Any
+    safe_set: Any
+    inside: tuple[str, ...]
+    avoid: tuple[str, ...]
+    stay_guard: Formula
+    guard: Formula
+    weight: float
+    steps: tuple[frozenset, ...] = ()
+    switch_time: float = 0.0
+
+    def to_dict(self) -> dict:
+        """JSON-ready description (formulas printed, polytope as lists)."""
+        ref = self.reference
+        refd = None
+        if ref is not None:
+            refd = {"name": getattr(ref, "name", None), "trajectory": self.trajectory}
+            H = getattr(ref, "H", None)
+            if H is not None and not np.any(H):
+                refd["point"] = np.asarray(ref.z0).tolist()
+        return {
+            "index": self.index, "source": _jsonable_state(self.source),
+            "target": _jsonable_state(self.target),
+            "safe_source": _jsonable_state(self.safe_source),
+            "safe_target": _jsonable_state(self.safe_target),
+            "letter": sorted(self.letter), "goal": self.goal, "trajectory": self.trajectory,
+            "reference": refd, "safe_set": _polytope_dict(self.safe_set),
+            "inside": list(self.inside), "avoid": list(self.avoid),
+            "stay_guard": _fmt(self.stay_guard), "guard": _fmt(self.guard),
+            "weight": self.weight, "steps": [sorted(s) for s in self.steps],
+            "switch_time": self.switch_time,
+        }
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The result of :func:`plan`.
+
+    Attributes
+    ----------
+    mission : Mission
+    cosafe : Automaton
+        Good-prefix DFA of the co-safe formula.
+    safe : Automaton or None
+        Bad-prefix DFA of the safe formula.
+    stages : tuple of Stage
+    path : tuple of (cosafe state, safe state)
+        Product states along the chosen path, from the start to the accepting state.
+    cost : float
+        Total weight.
+    allowed_letters : tuple of frozenset
+        The producible letters the search used.
+    hold_letter : frozenset
+        A letter that keeps the final product state (co-safe accepting, safety not bad) forever.
+    warnings : tuple of str
+    start : (cosafe state, safe state)
+    x0 : ndarray (n,)
+    t0 : float
+    """
+
+    mission: Any
+    cosafe: Any
+    safe: Any
+    stages: tuple[Stage, ...]
+    path: tuple[tuple[Any, Any], ...]
+    cost: float
+    allowed_letters: tuple[frozenset, ...]
+    hold_letter: frozenset
+    warnings: tuple[str, ...] = ()
+    start: tuple[Any, Any] = (None, None)
+    x0: Any = None
+    t0: float = 0.0
+
+    @property
+    def final(self) -> tuple[Any, Any]:
+        """The product state the plan ends in."""
+        return self.path[-1]
+
+    def to_dict(self) -> dict:
+        """JSON-ready description of the plan."""
+        spec = self.mission.specification
+        return {
+            "mission": self.mission.name,
+            "cosafe": spec.cosafe_text if spec.cosafe_text else _fmt(spec.cosafe),
+            "safe": spec.safe_text if spec.safe is not None else None,
+            "automata": {"cosafe_states": self.cosafe.num_states,
+                         "safe_states": None if self.safe is None else self.safe.num_states},
+            "start": [_jsonable_state(q) for q in self.start],
+            "x0": None if self.x0 is None else np.asarray(self.x0).tolist(), "t0": self.t0,
+            "stages": [s.to_dict() for s in self.stages],
+            "path": [[_jsonable_state(q), _jsonable_state(s)] for q, s in self.path],
+            "cost": self.cost,
+            "allowed_letters": [sorted(a) for a in self.allowed_letters],
+            "hold_letter": sorted(self.hold_letter),
+            "warnings": list(self.warnings),
+        }
+
+    def to_json(self, indent: int | None = 2) -> str:
+        """:meth:`to_dict` as a JSON string."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+
+# ---------------------------------------------------------------------------- helpers
+
+class _Stepper:
+    """Cached ``step`` of an automaton on letters restricted to its atoms."""
+
+    def __init__(self, aut) -> None:
+        self.aut = aut
+        self.atoms = frozenset(aut.atoms)
+        self._cache: dict = {}
+
+    def __call__(self, q, letter: frozenset):
+        key = (q, letter)
+        try:
+            return self._cache[key]
+        except KeyError:
+            r = self.aut.step(q, letter & self.atoms)
+            self._cache[key] = r
+            return r
+
+
+def _live_states(aut, step: _Stepper, letters) -> set:
+    """States of ``aut`` from which an accepting state is reachable over ``letters``."""
+    pred: dict = {q: set() for q in aut.states}
+    for q in aut.states:
+        for a in letters:
+            pred.setdefault(step(q, a), set()).add(q)
+    live = set(aut.accepting)
+    stack = list(live)
+    while stack:
+        q = stack.pop()
+        for p in pred.get(q, ()):
+            if p not in live:
+                live.add(p)
+                stack.append(p)
+    return live
+
+
+def _common_true(letters) -> frozenset:
+    letters = list(letters)
+    if not letters:
+        return frozenset()
+    out = set(letters[0])
+    for a in letters[1:]:
+        out &= a
+    return frozenset(out)
+
+
+def _centre(poly) -> np.ndarray:
+    """Centre of a polytope; states that no row constrains are set to 0."""
+    from ..systems import Polytope
+
+    cols = np.any(poly.A != 0, axis=0)
+    if np.all(cols):
+        return np.asarray(poly.interior_point(), dtype=float)
+    sub = Polytope(poly.A[:, cols], poly.lower, poly.upper, names=poly.names)
+    x = np.zeros(poly.n)
+    x[cols] = sub.interior_point()
+    return x
+
+
+def _intersection(mission, names):
+    polys = [mission.regions[mission.predicates[n].region] for n in sorted(names)]
+    if not polys:
+        return None
+    out = polys[0]
+    for p in polys[1:]:
+        out = out.intersect(p)
+    return out
+
+
+def _where(mission, key: str) -> dict:
+    line, col = mission.where(key)
+    return {"path": mission.path, "key": key, "line": line, "column": col}
+
+
+# ---------------------------------------------------------------------------- plan
+
+def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: float = 0.0,
+         stage_cost: float = STAGE_COST, max_letters: int = DEFAULT_MAX_LETTERS,
+         grid_points: int = GRID_POINTS) -> Plan:
+    """Plan a mission: the cheapest accepting path of the product automaton, as stages.
+
+    Parameters
+    ----------
+    mission : Mission
+    start : (cosafe state, safe state), optional
+        Replan from these automaton states (the safe state is ignored without a safe formula).
+        Default: the initial states.
+    x0 : array_like (n,), optional
+        The physical state reached (default: ``mission.initial_state``).
+    t0 : float
+        The time reached (global mission time) [s].
+    stage_cost : float
+        Constant added per stage (fewer stages win at equal distance).
+    max_letters : int
+        Refuse missions whose predicates allow more producible letters than this.
+    grid_points : int
+        Points of the time grid over ``simulation.horizon`` used by the weights and checks.
+
+    Returns
+    -------
+    Plan
+
+    Raises
+    ------
+    NoAcceptingPathError
+        No accepting path over the producible letters (the message lists them).
+    MissionError
+        An atom that is no predicate, too many letters, ``x0`` outside the first stage's safety
+        set, or a stage reference that leaves its safety set within the horizon.
+
+    Examples
+    --------
+    See the module docstring.
+    """
+    from ..automata.translate import translate
+    from ..systems import Reference
+
+    spec = mission.specification
+    sim = mission.simulation
+    warnings: list[str] = []
+
+    # -- 1. letters ---------------------------------------------------------------------
+    names = formula_atoms(spec.cosafe) | formula_atoms(spec.safe)
+    for key, f in (("specification.cosafe", spec.cosafe), ("specification.safe", spec.safe)):
+        unknown = sorted(formula_atoms(f) - set(mission.predicates))
+        if unknown:
+            raise MissionError(f"atom(s) {', '.join(unknown)} of the formula are not predicates of "
+                               f"the mission (known: {', '.join(sorted(mission.predicates))})",
+                               **_where(mission, key))
+    exclusive = tuple(spec.exclusive) or default_exclusive(mission.predicates)
+    extra = set()
+    for c in spec.constraints:
+        extra |= formula_atoms(c) & set(mission.predicates)
+    raw = producible_letters(names | extra, exclusive, spec.constraints, max_letters=max_letters)
+    letters = tuple(sorted({a & names for a in raw}, key=letter_key))
+
+    # -- 2. automata --------------------------------------------------------------------
+    C = translate(spec.cosafe, prefixes="good")
+    S = translate(spec.safe, prefixes="bad") if spec.safe is not None else None
+    stepC = _Stepper(C)
+    stepS = _Stepper(S) if S is not None else None
+    bad = frozenset(S.accepting) if S is not None else frozenset()
+    accepting = frozenset(C.accepting)
+    live = _live_states(C, stepC, letters)
+    stutter_free = uses_next(spec.cosafe, spec.safe)
+    if stutter_free:
+        warnings.append("formula uses X: letters are sampled on every change of the predicates' "
+                        "truth values (stutter-free), so X means the next change, not the next "
+                        "time step")
+
+    if start is None:
+        q_init = C.initial
+        s_init = S.initial if S is not None else None
+    else:
+        q_init, s_init = start
+        if q_init not in set(C.states):
+            raise MissionError(f"start state {q_init!r} is not a state of the co-safe automaton "
+                               f"(states: {list(C.states)})")
+        if S is None:
+            s_init = None
+        elif s_init not in set(S.states):
+            raise MissionError(f"start state {s_init!r} is not a state of the safety automaton "
+                               f"(states: {list(S.states)})")
+    x_start = np.array(mission.initial_state if x0 is None else x0, dtype=float).reshape(-1)
+    n = mission.initial_state.size
+    if x_start.size != n:
+        raise MissionError(f"x0 has {x_start.size} components; the system has {n}")
+
+    def allowed_text() -> str:
+        shown = ", ".join(format_letter(a) for a in letters[:32])
+        more = f", ... ({len(letters)} in all)" if len(letters) > 32 else ""
+        return f"allowed letters: {shown}{more}"
+
+    if s_init in bad:
+        raise NoAcceptingPathError(
+            f"the safety automaton is already in a bad state ({s_init!r}): the safe formula "
+            f"{spec.safe_text} is violated", allowed_letters=letters)
+
+    # -- 3. positions (where a stage ends) and the time grid --------------------------------
+    T = time_grid(t0, sim.horizon, grid_points)
+    samples: dict[str, np.ndarray] = {}
+    for p in mission.predicates.values():
+        if p.kind == "track" and p.name in names and p.trajectory not in samples:
+            samples[p.trajectory] = np.atleast_2d(mission.trajectories[p.trajectory].sample(T))
+    x0_ref = Reference.constant(x_start, name="x0")
+    positions: dict[tuple, dict] = {
+        ("start",): {"P": np.broadcast_to(x_start, (T.size, n)), "reference": x0_ref,
+                     "trajectory": None}}
+
+    def position(ctx: tuple) -> dict:
+        if ctx in positions:
+            return positions[ctx]
+        if ctx[0] == "track":
+            pred = mission.predicates[ctx[1]]
+            entry = {"P": samples[pred.trajectory], "reference": mission.trajectories[pred.trajectory],
+                     "trajectory": pred.trajectory}
+        else:  # ("point", goal regions, stage regions)
+            point = None
+            for group in (ctx[1] | ctx[2], ctx[1], frozenset(sorted(ctx[1])[:1])):
+                try:
+                    point = _centre(_intersection(mission, group))
+                    break
+                except ControllerError:
+                    continue
+            if point is None:
+                raise MissionError(f"region of predicate {sorted(ctx[1])[0]} has an empty interior",
+                                   **_where(mission, f"predicates.{sorted(ctx[1])[0]}"))
+            label = " & ".join(sorted(ctx[1]))
+            entry = {"P": np.broadcast_to(point, (T.size, n)),
+                     "reference": Reference.constant(point, name=f"centre of {label}"),
+                     "trajectory": None}
+        positions[ctx] = entry
+        return entry
+
+    stay_cache: dict = {}
+
+    def stay_letters(q, s) -> tuple:
+        key = (q, s)
+        if key not in stay_cache:
+            stay_cache[key] = tuple(a for a in letters if stepC(q, a) == q
+                                    and (stepS is None or stepS(s, a) not in bad))
+        return stay_cache[key]
+
+    def hold_letters(q, s) -> tuple:
+        return tuple(a for a in letters if stepC(q, a) in accepting
+                     and (stepS is None or stepS(s, a) == s))
+
+    dist_cache: dict = {}
+
+    def stage_edge(q, s, ctx, a):
+        """(weight, goal, next ctx, switch index) of the stage edge reading ``a`` at (q, s)."""
+        stay = stay_letters(q, s)
+        kept = _common_true(stay) if stay else frozenset()
+        needed = a - kept
+        inside_stage = frozenset(nm for nm in _common_true(stay + (a,))
+                                 if mission.predicates[nm].kind == "inside")
+        tracks = sorted(nm for nm in needed if mission.predicates[nm].kind == "track")
+        insides = sorted(nm for nm in needed if mission.predicates[nm].kind == "inside")
+        if tracks:
+            goal, ctx2 = tracks[0], ("track", tracks[0])
+        elif insides:
+            goal, ctx2 = insides[0], ("point", frozenset(insides), inside_stage)
+        else:
+            goal, ctx2 = None, ctx
+        dkey = (ctx, needed)
+        if dkey not in dist_cache:
+            dist_cache[dkey] = letter_distance(mission, needed, position(ctx)["P"], samples)
+        d, i = dist_cache[dkey]
+        return stage_cost + d, goal, ctx2, i
+
+    # -- 4. build the product search graph from the start -------------------------------
+    G = nx.DiGraph()
+    start_node = (q_init, s_init, ("start",), None)
+    G.add_node(start_node)
+    frontier = [start_node]
+    seen = {start_node}
+    while frontier:
+        u = frontier.pop()
+        q, s, ctx, prev = u
+        if q in accepting and hold_letters(q, s):
+            G.add_edge(u, _SINK, weight=0.0, kind="sink", letter=None)
+        best: dict = {}
+        for a in letters:
+            if stutter_free and a == prev:
+                continue
+            q2 = stepC(q, a)
+            if q2 not in live:
+                continue
+            s2 = stepS(s, a) if stepS is not None else None
+            if s2 in bad:
+                continue
+            nxt = a if stutter_free else None
+            if q2 == q:
+                if s2 == s and not stutter_free:
+                    continue  # a pure self-loop: reading it changes nothing
+                w, kind, goal, ctx2, i = STAY_COST, "stay", None, ctx, 0
+            else:
+                w, goal, ctx2, i = stage_edge(q, s, ctx, a)
+                kind = "stage"
+            v = (q2, s2, ctx2, nxt)
+            cand = (w, letter_key(a))
+            if v not in best or cand < best[v][0]:
+                best[v] = (cand, {"weight": w, "kind": kind, "letter": a, "goal": goal,
+                                  "switch": i})
+        for v in sorted(best, key=lambda v: (_skey(v[0]), _skey(v[1]), _ctx_key(v[2]))):
+            G.add_edge(u, v, **best[v][1])
+            if v not in seen:
+                seen.add(v)
+                frontier.append(v)
+
+    # -- 5. shortest accepting path, ties broken deterministically -----------------------
+    dist = nx.single_source_dijkstra_path_length(G.reverse(copy=False), _SINK, weight="weight") \
+        if _SINK in G else {}
+    if start_node not in dist:
+        hint = ""
+        if S is not None:
+            reach_free = _live_states(C, stepC, letters)
+            if q_init in reach_free:
+                hint = (f"; the co-safe part alone could be satisfied: the safe formula "
+                        f"{spec.safe_text} blocks every path")
+        raise NoAcceptingPathError(
+            f"no accepting path: the co-safe formula {spec.cosafe_text} cannot be satisfied from "
+            f"state {q_init!r} with the letters the workspace can produce{hint}; {allowed_text()}",
+            allowed_letters=letters)
+
+    def tol(d: float) -> float:
+        return 1e-9 * max(1.0, abs(d))
+
+    hops: dict = {_SINK: 0}
+    for u in sorted(dist, key=lambda v: dist[v]):
+        if u == _SINK:
+            continue
+        options = [(1 if G.edges[u, v]["kind"] == "stage" else 0) + hops[v]
+                   for v in G.successors(u)
+                   if v in hops and abs(G.edges[u, v]["weight"] + dist[v] - dist[u]) <= tol(dist[u])]
+        if options:
+            hops[u] = min(options)
+
+    walk: list[tuple] = []
+    u = start_node
+    while u != _SINK:
+        cands = []
+        for v in G.successors(u):
+            e = G.edges[u, v]
+            if v in hops and abs(e["weight"] + dist[v] - dist[u]) <= tol(dist[u]):
+                stg = 1 if e["kind"] == "stage" else 0
+                cands.append(((stg + hops[v], v == _SINK and 1 or 0,
+                               _skey(v[0]) if v != _SINK else (), _skey(v[1]) if v != _SINK else (),
+                               _ctx_key(v[2]) if v != _SINK else (),
+                               letter_key(e["letter"]) if e["letter"] is not None else ()), v))
+        cands.sort(key=lambda c: c[0])
+        v = cands[0][1]
+        walk.append((u, v, G.edges[u, v]))
+        u = v
+    # prefer stopping as soon as the sink is reachable at the same cost: handled by hops ordering
+
+    # -- 6. stages --------------------------------------------------------------------
+    stages: list[Stage] = []
+    path = [(q_init, s_init)]
+    stage_steps: list[frozenset] = []
+    stage_weight = 0.0
+    stage_safe_states = [s_init]
+    prev_ref = positions[("start",)]
+    last_letter = None
+    for u, v, e in walk:
+        if v == _SINK:
+            break
+        (q, s, ctx, _), (q2, s2, ctx2, _) = u, v
+        a = e["letter"]
+        last_letter = a
+        stage_steps.append(a)
+        stage_weight += e["weight"]
+        if (q2, s2) != path[-1]:
+            path.append((q2, s2))
+        if e["kind"] != "stage":
+            stage_safe_states.append(s2)
+            continue
+        stay = tuple(dict.fromkeys(b for ss in stage_safe_states for b in stay_letters(q, ss)))
+        inside = tuple(sorted(nm for nm in _common_true(stay + (a,))
+                              if mission.predicates[nm].kind == "inside"))
+        avoid = tuple(sorted(nm for nm in names
+                             if all(nm not in b for b in stay) and nm not in a))
+        goal = e["goal"]
+        if goal is None:
+            ref, traj = prev_ref["reference"], prev_ref["trajectory"]
+        else:
+            entry = position(ctx2)
+            ref, traj = entry["reference"], entry["trajectory"]
+            prev_ref = entry
+        safe_set = None
+        if inside:
+            try:
+                safe_set = _intersection(mission, inside)
+            except ControllerError as exc:
+                raise MissionError(f"stage {len(stages) + 1}: the regions of {', '.join(inside)} "
+                                   f"must hold together but {exc}",
+                                   **_where(mission, f"predicates.{inside[0]}")) from None
+            if not safe_set.is_full_rank:
+                full = safe_set.with_bounds_for_free_states(sim.free_state_bound,
+                                                            state_names=mission.state_names)
+                added = [nm[len("free bound on "):] for nm in full.names[safe_set.k:]]
+                warnings.append(f"stage {len(stages) + 1}: added |x| <= {sim.free_state_bound:g} "
+                                f"for the states no region constrains ({', '.join(added)})")
+                safe_set = full
+        try:
+            stay_guard = C.guard(q, q)
+        except Exception:  # noqa: BLE001 - an automaton without that edge
+            stay_guard = FALSE
+        stages.append(Stage(
+            index=len(stages) + 1, source=q, target=q2, safe_source=stage_safe_states[0],
+            safe_target=s2, letter=a, goal=goal, trajectory=traj, reference=ref,
+            safe_set=safe_set, inside=inside, avoid=avoid, stay_guard=stay_guard,
+            guard=C.guard(q, q2), weight=stage_weight, steps=tuple(stage_steps),
+            switch_time=float(T[e["switch"]])))
+        stage_steps, stage_weight, stage_safe_states = [], 0.0, [s2]
+
+    qf, sf = path[-1]
+    holds_ = hold_letters(qf, sf)
+    hold = last_letter if last_letter in holds_ else holds_[0]
+
+    # -- 7. checks ------------------------------------------------------------------------
+    if stages and stages[0].safe_set is not None and not stages[0].safe_set.contains(x_start):
+        P = stages[0].safe_set
+        row = P.violated_row(x_start)
+        what = f"{P.names[row[0]]} (signed distance {row[2]:.6g})" if row else "a row"
+        where = _where(mission, "initial_state") if x0 is None else {"path": mission.path}
+        raise MissionError(
+            f"the initial state {x_start.tolist()} is not strictly inside the safety set of stage 1 "
+            f"({' & '.join(stages[0].inside)}): {what} is violated", **where,
+            hint="the barrier needs the state strictly inside the safe set")
+    for st in stages:
+        if st.safe_set is None or st.reference is None:
+            continue
+        if st.reference.dim != n:
+            warnings.append(f"stage {st.index}: reference of dimension {st.reference.dim} not "
+                            f"checked against the {n}-dimensional safety set")
+            continue
+        Z = samples[st.trajectory] if st.trajectory in samples else \
+            np.atleast_2d(st.reference.sample(T))
+        ok = np.asarray(st.safe_set.contains(Z, strict=True), dtype=bool).reshape(-1)
+        if not ok.all():
+            i = int(np.argmin(ok))
+            idx, rname, sd = st.safe_set.violated_row(Z[i])
+            a_i = st.safe_set.A[idx]
+            val = float(a_i @ Z[i])
+            if st.trajectory is not None:
+                key, what = f"trajectories.{st.trajectory}", f"trajectory {st.trajectory}"
+            elif st.goal is not None:
+                key, what = f"predicates.{st.goal}", f"the centre of the region of {st.goal}"
+            else:
+                key, what = "initial_state", "the start state"
+            raise MissionError(
+                f"stage {st.index} ({st.source} -> {st.target}): {what} leaves its safety set "
+                f"({' & '.join(st.inside)}) at t = {T[i]:.6g} s: {rname} requires "
+                f"{st.safe_set.lower[idx]:.6g} < a.x < {st.safe_set.upper[idx]:.6g} but a.x = "
+                f"{val:.6g} (a = {a_i.tolist()})", **_where(mission, key),
+                hint="the reference must stay strictly inside the safety set over "
+                     f"simulation.horizon = {sim.horizon:g} s")
+
+    # -- 8. the first letter of the run --------------------------------------------------
+    try:
+        first = mission.letter(t0, x_start) & names
+    except Exception:  # noqa: BLE001 - evaluation problems surface when the run starts
+        first = None
+    if first is not None:
+        q1 = stepC(q_init, first)
+        if stepS is not None and stepS(s_init, first) in bad:
+            warnings.append(f"the letter {format_letter(first)} at t0 = {t0:g} already violates "
+                            f"the safe formula {spec.safe_text}")
+        elif q1 != q_init:
+            planned = stages and stages[0].target == q1
+            warnings.append(f"the letter {format_letter(first)} at t0 = {t0:g} already moves the "
+                            f"co-safe automaton {q_init} -> {q1}"
+                            + (": stage 1 is complete at once" if planned else
+                               ": not the planned edge, replan from the state reached"))
+
+    cost = float(sum(e["weight"] for _, _, e in walk))
+    return Plan(mission=mission, cosafe=C, safe=S, stages=tuple(stages), path=tuple(path),
+                cost=cost, allowed_letters=letters, hold_letter=hold, warnings=tuple(warnings),
+                start=(q_init, s_init), x0=x_start, t0=float(t0))
