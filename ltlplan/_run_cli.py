@@ -1,0 +1,162 @@
+"""The ``run`` sub-command: ``ltlplan [run] MISSION.yaml [options]``.
+
+Examples
+--------
+>>> import argparse
+>>> p = argparse.ArgumentParser(prog="ltlplan"); sub = p.add_subparsers()
+>>> register(sub)
+>>> a = p.parse_args(["run", "m.yaml", "--seed", "3", "--set", "simulation.stage_time=5"])
+>>> a.seed, a.overrides
+(3, ['simulation.stage_time=5'])
+>>> parse_override("controller.params.rtol=1e-4")
+('controller.params.rtol', 0.0001)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from .errors import MissionError
+
+__all__ = ["register", "handle", "parse_override", "ProgressLine"]
+
+
+def register(subparsers) -> None:
+    """Add the ``run`` sub-command."""
+    p = subparsers.add_parser(
+        "run", help="run a mission: plan, learn and track stage by stage, monitor, report",
+        description=("Plan the mission, run it stage by stage with its controller while both "
+                     "automata read the observed letters, keep it running for the hold time "
+                     "after the co-safe part is satisfied, and write the report and plots."),
+        epilog=("exit codes: 0 satisfied, 1 ran but not satisfied (violation, time-out), "
+                "2 bad input, 130 interrupted (the output folder then has a report with "
+                "\"complete\": false)"))
+    p.add_argument("mission", metavar="MISSION.yaml", help="the mission file")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="output folder (default: ltlplan-out/<mission name>/)")
+    p.add_argument("--seed", type=int, default=None, help="seed of the controller's random numbers")
+    p.add_argument("--plan-only", action="store_true",
+                   help="plan and write plan.json and the automata, do not run")
+    p.add_argument("--no-plots", action="store_true", help="do not draw the PNG plots")
+    p.add_argument("--quiet", "-q", action="store_true",
+                   help="no progress display and no table: print the verdict only")
+    p.add_argument("--json", action="store_true",
+                   help="print report.json (or, with --plan-only, the plan) on stdout")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help=("override a setting, e.g. --set simulation.stage_time=20 "
+                         "--set controller.params.rtol=1e-4 (repeatable; VALUE is read as YAML)"))
+    p.set_defaults(handler=handle)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` -> ``(KEY, value)`` with the value read as a YAML scalar or list."""
+    import yaml
+
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise MissionError(f"--set expects KEY=VALUE, got {text!r}",
+                           hint="e.g. --set simulation.stage_time=20")
+    try:
+        parsed = yaml.safe_load(value) if value.strip() else None
+    except yaml.YAMLError as exc:
+        raise MissionError(f"--set {key}: cannot read the value {value!r}: {exc}") from None
+    return key, parsed
+
+
+class ProgressLine:
+    """A one-line progress display on a terminal stream (rewritten in place with ``\\r``)."""
+
+    def __init__(self, stream, n_stages: int | None = None) -> None:
+        self.stream = stream
+        self.n_stages = n_stages
+        self._last = 0.0
+        self._width = 0
+
+    def __call__(self, p) -> None:
+        now = time.monotonic()
+        if now - self._last < 0.1:
+            return
+        self._last = now
+        if p.phase == "hold":
+            what = "hold"
+        else:
+            goal = getattr(p.stage, "goal", None)
+            what = f"stage {p.segment}: {p.stage.source}->{p.stage.target}" + (f" ({goal})" if goal else "")
+        letter = "{" + ",".join(sorted(p.letter)) + "}"
+        line = (f"  {what}  t = {p.t:8.2f} s  [{p.t_segment:6.2f}/{p.duration:g} s]  "
+                f"checks {p.checks:6d}  letter {letter}  q = {p.cosafe_state}")
+        pad = max(0, self._width - len(line))
+        self._width = len(line)
+        self.stream.write("\r" + line + " " * pad)
+        self.stream.flush()
+
+    def clear(self) -> None:
+        if self._width:
+            self.stream.write("\r" + " " * self._width + "\r")
+            self.stream.flush()
+            self._width = 0
+
+
+def _isatty(stream) -> bool:
+    try:
+        return bool(stream.isatty())
+    except Exception:  # noqa: BLE001
+        return False
+
+
+def handle(args: argparse.Namespace) -> int:
+    """Run the mission named on the command line; return the exit code."""
+    from .execute import MissionInterrupted, apply_overrides, run
+    from .mission.loader import load_mission
+    from .report.files import default_out_dir, to_jsonable, write_plan_outputs
+    from .report.summary import summary_table
+
+    mission = load_mission(args.mission)
+    overrides = dict(parse_override(s) for s in args.overrides)
+    mission = apply_overrides(mission, overrides, seed=args.seed)
+    out = Path(args.out) if args.out else default_out_dir(mission)
+    info = sys.stderr if args.json else sys.stdout
+
+    if args.plan_only:
+        from .execute import _plan
+
+        plan = _plan(mission)
+        written = write_plan_outputs(plan, out)
+        if args.json:
+            print(json.dumps(to_jsonable(plan.to_dict()), indent=2))
+        elif not args.quiet:
+            text = getattr(plan, "summary", None)
+            print(text() if callable(text) else json.dumps(to_jsonable(plan.to_dict()), indent=2))
+            print(f"wrote {', '.join(sorted(written))} to {out}/")
+        return 0
+
+    show = (not args.quiet) and _isatty(sys.stderr) and _isatty(sys.stdout)
+    line = ProgressLine(sys.stderr) if show else None
+    try:
+        result = run(mission, progress=line, out_dir=out, plots=not args.no_plots)
+    except MissionInterrupted as exc:
+        if line is not None:
+            line.clear()
+        print(exc.result.verdict, file=sys.stderr)
+        print(f"partial outputs in {out}/ (report.json: \"complete\": false)", file=sys.stderr)
+        return 130
+    finally:
+        if line is not None:
+            line.clear()
+    if args.json:
+        sys.stdout.write((out / "report.json").read_text(encoding="utf-8"))
+    if not args.quiet:
+        print(f"mission {mission.name}: {len(result.segments)} segment(s), "
+              f"{len(result.replans)} replan(s), wall time {result.wall_time:.1f} s", file=info)
+        print(summary_table(result), file=info)
+        for w in result.warnings:
+            print(f"warning: {w}", file=info)
+        print(f"outputs: {out}/", file=info)
+    print(result.verdict, file=info if not args.quiet else (sys.stderr if args.json else sys.stdout))
+    return result.exit_code

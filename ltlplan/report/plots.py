@@ -1,0 +1,472 @@
+"""PNG figures of a run (matplotlib's Agg canvas; no pyplot, no Graphviz).
+
+=====================  =====================================================================
+file                   what it shows
+=====================  =====================================================================
+``states.png``         the 2-D state-space view (first two states) with the references and
+                       the safety set drawn, and each state against its reference over time
+``tracking_error.png`` the tracking error per stage, components and norm, with each stage's
+                       ``eps`` marked (the paper's Fig. 2)
+``control.png``        the intermittent control: applied input and the held actor output
+                       with the event instants, ``+-lambda``, a zoom after the exploration
+                       has decayed, and the inter-event times (the paper's Fig. 3)
+``critic.png``         the critic weights over time
+``automaton.png``      the co-safe (and safe) automaton, with the path taken highlighted
+=====================  =====================================================================
+
+Examples
+--------
+>>> polygon_2d([[1, 0], [0, 1]], [-1, -1], [1, 1]).shape
+(4, 2)
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["write_plots", "plot_states", "plot_tracking_error", "plot_control", "plot_critic",
+           "plot_automaton", "polygon_2d", "PLOT_FILES"]
+
+PLOT_FILES = {
+    "states.png": "states against the references, with the safety set",
+    "tracking_error.png": "tracking error per stage with eps (paper Fig. 2)",
+    "control.png": "intermittent control with event instants (paper Fig. 3)",
+    "critic.png": "critic weights over time",
+    "automaton.png": "automaton with the path taken",
+}
+
+_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
+           "tab:pink", "tab:olive", "tab:cyan"]
+
+
+def _figure(w: float, h: float):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(w, h), dpi=110, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig, path: Path) -> None:
+    import io
+
+    from .files import atomic_write_bytes
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def polygon_2d(A, lower, upper) -> np.ndarray | None:
+    """Vertices (V, 2), counter-clockwise, of ``{y in R^2 : lower <= A y <= upper}``; None if empty.
+
+    ``A`` has shape (k, 2).
+    """
+    A = np.asarray(A, float)
+    lo = np.asarray(lower, float)
+    hi = np.asarray(upper, float)
+    # half-planes  a y <= b
+    H = np.vstack([A, -A])
+    b = np.concatenate([hi, -lo])
+    pts = []
+    for i in range(len(H)):
+        for j in range(i + 1, len(H)):
+            M = np.array([H[i], H[j]])
+            if abs(np.linalg.det(M)) < 1e-12:
+                continue
+            y = np.linalg.solve(M, [b[i], b[j]])
+            if np.all(H @ y <= b + 1e-9 * (1 + np.abs(b))):
+                pts.append(y)
+    if len(pts) < 3:
+        return None
+    P = np.unique(np.round(np.array(pts), 12), axis=0)
+    c = P.mean(axis=0)
+    ang = np.arctan2(P[:, 1] - c[1], P[:, 0] - c[0])
+    return P[np.argsort(ang)]
+
+
+def _section(poly, dims=(0, 1)) -> np.ndarray | None:
+    """The polygon of ``poly`` in the plane of states ``dims`` if its rows separate; else None."""
+    if poly is None:
+        return None
+    A = np.asarray(poly.A, float)
+    others = [j for j in range(A.shape[1]) if j not in dims]
+    on_plane = np.any(A[:, list(dims)] != 0, axis=1)
+    mixed = on_plane & (np.any(A[:, others] != 0, axis=1) if others else False)
+    if np.any(mixed) or not np.any(on_plane):
+        return None
+    return polygon_2d(A[on_plane][:, list(dims)], np.asarray(poly.lower)[on_plane],
+                      np.asarray(poly.upper)[on_plane])
+
+
+def _segments(result):
+    return [s for s in result.segments if len(s.t)]
+
+
+def _seg_label(seg) -> str:
+    if seg.phase == "hold":
+        return f"{seg.index}: hold"
+    goal = getattr(seg.stage, "goal", None)
+    return f"{seg.index}: {seg.stage.source}->{seg.stage.target}" + (f" ({goal})" if goal else "")
+
+
+def _boundaries(ax, result) -> None:
+    for seg in _segments(result)[1:]:
+        ax.axvline(seg.t0, color="0.6", lw=0.8, ls=":")
+
+
+def _safe_set(result):
+    """The safety set to draw: the first stage's (the intersection the planner built)."""
+    for seg in result.segments:
+        if seg.stage is not None and getattr(seg.stage, "safe_set", None) is not None:
+            return seg.stage.safe_set
+    return None
+
+
+def plot_states(result):
+    """The state-space view and the time series of the states against the references."""
+    m = result.mission
+    names = list(m.system.state_names)
+    n = len(names)
+    segs = _segments(result)
+    rows = max(n, 1)
+    fig = _figure(12, max(4.5, 1.9 * rows))
+    gs = fig.add_gridspec(rows, 2, width_ratios=[1.05, 1.4])
+    if n >= 2:
+        ax = fig.add_subplot(gs[:, 0])
+        allx = np.concatenate([np.vstack([s.x[:, :2], s.z[:, :2]]) for s in segs]) if segs else np.zeros((1, 2))
+        lo, hi = allx.min(axis=0), allx.max(axis=0)
+        span = np.maximum(hi - lo, 1e-3)
+        view_lo, view_hi = lo - 0.15 * span, hi + 0.15 * span
+        S = _safe_set(result)
+        poly = _section(S) if S is not None else None
+        note = ""
+        if poly is not None:
+            ax.fill(poly[:, 0], poly[:, 1], color="tab:green", alpha=0.07, zorder=0)
+            ax.plot(*np.vstack([poly, poly[:1]]).T, color="tab:green", lw=1.5, label="safety set")
+            plo, phi = poly.min(axis=0), poly.max(axis=0)
+            if np.all(phi - plo <= 4 * span):  # small enough to show whole
+                view_lo, view_hi = np.minimum(view_lo, plo - 0.05 * (phi - plo)), \
+                    np.maximum(view_hi, phi + 0.05 * (phi - plo))
+            else:
+                note = ("safety set box [" + ", ".join(f"{a:g}..{b:g}" for a, b in zip(plo, phi))
+                        + "] extends beyond the view")
+        for name, reg in m.regions.items():
+            if S is not None and reg is S:
+                continue
+            pg = _section(reg)
+            if pg is not None:
+                ax.plot(*np.vstack([pg, pg[:1]]).T, color="0.4", lw=0.8, ls="--")
+                ax.annotate(name, pg.mean(axis=0), color="0.3", fontsize=8, ha="center")
+        for k, s in enumerate(segs):
+            c = _COLORS[k % len(_COLORS)]
+            ax.plot(s.x[:, 0], s.x[:, 1], color=c, lw=1.2, label=f"x, {_seg_label(s)}")
+            ax.plot(s.z[:, 0], s.z[:, 1], color=c, lw=1.0, ls="--", alpha=0.7)
+        if segs:
+            ax.plot(*segs[0].x[0, :2], "ko", ms=5, label="start")
+            ax.plot(*segs[-1].x[-1, :2], "k*", ms=9, label="end")
+        for st in result.steps:
+            if st.kind in ("planned", "accept", "unplanned", "violation"):
+                mk = {"planned": "s", "accept": "D", "unplanned": "^", "violation": "X"}[st.kind]
+                ax.plot(st.x[0], st.x[1], mk, color="k", mfc="none", ms=8)
+                ax.annotate(f"{st.cosafe[1]}", (st.x[0], st.x[1]), textcoords="offset points",
+                            xytext=(5, 5), fontsize=8)
+        ax.set_xlim(view_lo[0], view_hi[0])
+        ax.set_ylim(view_lo[1], view_hi[1])
+        ax.set_xlabel(names[0])
+        ax.set_ylabel(names[1])
+        ax.set_title("state space (dashed: references; markers: automaton edges)", fontsize=9)
+        if note:
+            ax.text(0.02, 0.02, note, transform=ax.transAxes, fontsize=7, color="tab:green")
+        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.3)
+    for i in range(n):
+        ax = fig.add_subplot(gs[i, 1] if n >= 2 else gs[:, :])
+        for k, s in enumerate(segs):
+            c = _COLORS[k % len(_COLORS)]
+            ax.plot(s.t, s.x[:, i], color=c, lw=1.1)
+            ax.plot(s.t, s.z[:, i], color=c, lw=1.0, ls="--", alpha=0.7)
+        S = _safe_set(result)
+        if S is not None:
+            A = np.asarray(S.A)
+            for r in range(A.shape[0]):
+                if np.count_nonzero(A[r]) == 1 and A[r, i] != 0:
+                    for bnd in (S.lower[r] / A[r, i], S.upper[r] / A[r, i]):
+                        lo_, hi_ = ax.get_ylim()
+                        if abs(bnd) < 4 * max(abs(lo_), abs(hi_), 1e-9):
+                            ax.axhline(bnd, color="tab:green", lw=1.0)
+        _boundaries(ax, result)
+        ax.set_ylabel(names[i])
+        ax.grid(alpha=0.3)
+        if i == 0:
+            ax.set_title("states (solid) and references (dashed) over time", fontsize=9)
+        if i == n - 1:
+            ax.set_xlabel("t [s]")
+    fig.suptitle(f"{m.name}: {result.verdict}", fontsize=9)
+    return fig
+
+
+def plot_tracking_error(result):
+    """Tracking error per stage: components ``x_i - z_i`` and norm against ``eps`` (Fig. 2)."""
+    m = result.mission
+    names = list(m.system.state_names)
+    segs = _segments(result)
+    fig = _figure(10, 6)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    for k, s in enumerate(segs):
+        e = s.x - s.z
+        for i in range(e.shape[1]):
+            ax1.plot(s.t, e[:, i], color=_COLORS[i % len(_COLORS)], lw=1.0,
+                     label=f"{names[i]} - z_{names[i]}" if k == 0 else None)
+        c = _COLORS[k % len(_COLORS)]
+        ax2.plot(s.t, np.linalg.norm(e, axis=1), color=c, lw=1.2, label=_seg_label(s))
+        eps = s.stats.get("epsilon")
+        if eps is not None:
+            ax2.hlines(eps, s.t[0], s.t[-1], colors=c, linestyles="--", lw=1.2)
+            ax2.annotate(f"eps = {eps:g}", (s.t[0], eps), textcoords="offset points", xytext=(3, 3),
+                         fontsize=8, color=c)
+    for st in result.steps:
+        if st.kind in ("planned", "accept"):
+            ax2.axvline(st.t, color="k", lw=0.8, alpha=0.5)
+            ax2.annotate(f"-> {st.cosafe[1]}", (st.t, ax2.get_ylim()[1]), textcoords="offset points",
+                         xytext=(2, -12), fontsize=8)
+    _boundaries(ax1, result)
+    ax1.axhline(0, color="0.5", lw=0.6)
+    ax1.set_ylabel("x_i - z_i")
+    ax1.set_title("tracking error of the states", fontsize=9)
+    ax1.legend(fontsize=8, loc="upper right")
+    ax1.grid(alpha=0.3)
+    ax2.set_ylabel("||x - z||")
+    ax2.set_xlabel("t [s]")
+    ax2.set_title("tracking error norm per stage (dashed: the goal predicate's eps)", fontsize=9)
+    ax2.set_ylim(bottom=0)
+    ax2.legend(fontsize=8, loc="upper right")
+    ax2.grid(alpha=0.3)
+    return fig
+
+
+def _u_hat(seg) -> np.ndarray | None:
+    r = seg.result
+    if r is None or getattr(r, "u_hat", None) is None:
+        return None
+    uh = np.asarray(r.u_hat, float)
+    return uh.reshape(len(seg.t), -1) if uh.size == len(seg.t) * seg.u.shape[1] else None
+
+
+def plot_control(result):
+    """Intermittent control with event instants, ``+-lambda`` and inter-event times (Fig. 3)."""
+    m = result.mission
+    inputs = list(m.system.input_names)
+    segs = _segments(result)
+    lam = result.input_bound
+    fig = _figure(10, 8)
+    ax1, ax2, ax3 = fig.subplots(3, 1)
+    for k, s in enumerate(segs):
+        for j in range(s.u.shape[1]):
+            c = _COLORS[j % len(_COLORS)]
+            ax1.step(s.t, s.u[:, j], where="post", color=c, lw=0.8, alpha=0.6,
+                     label=f"applied {inputs[j]}" if k == 0 else None)
+            uh = _u_hat(s)
+            if uh is not None:
+                ax1.step(s.t, uh[:, j], where="post", color="k", lw=1.0,
+                         label=f"actor {inputs[j]} (held)" if k == 0 and j == 0 else None)
+    if lam is not None:
+        for a in (ax1,):
+            a.axhline(lam, color="tab:red", ls="--", lw=1.0, label="+-lambda")
+            a.axhline(-lam, color="tab:red", ls="--", lw=1.0)
+    ev = np.concatenate([s.event_times for s in segs]) if segs else np.zeros(0)
+    if len(ev):
+        lo, hi = ax1.get_ylim()
+        ax1.plot(ev, np.full(len(ev), lo + 0.02 * (hi - lo)), "|", color="tab:purple", ms=6,
+                 label=f"events ({len(ev)})")
+    _boundaries(ax1, result)
+    ax1.set_title("control input over the whole run (ticks at the bottom: event instants)", fontsize=9)
+    ax1.set_ylabel("u")
+    ax1.legend(fontsize=7, loc="upper right", ncol=2)
+    ax1.grid(alpha=0.3)
+    # zoom: the last part of the first stage that learned (exploration decayed), else the last
+    zs = next((s for s in segs if s.phase == "stage" and len(s.t) > 2), segs[-1] if segs else None)
+    if zs is not None:
+        t0 = zs.t[0] + 0.6 * (zs.t[-1] - zs.t[0])
+        sel = zs.t >= t0
+        uh = _u_hat(zs)
+        for j in range(zs.u.shape[1]):
+            c = _COLORS[j % len(_COLORS)]
+            ax2.step(zs.t[sel], zs.u[sel, j], where="post", color=c, lw=0.9, alpha=0.7,
+                     label=f"applied {inputs[j]}")
+            if uh is not None:
+                ax2.step(zs.t[sel], uh[sel, j], where="post", color="k", lw=1.2,
+                         label=f"actor {inputs[j]} (held between events)")
+        e_sel = zs.event_times[(zs.event_times >= t0) & (zs.event_times <= zs.t[-1])]
+        for te in e_sel:
+            ax2.axvline(te, color="tab:purple", lw=0.5, alpha=0.5)
+        ax2.set_title(f"zoom on the end of segment {_seg_label(zs)}: {len(e_sel)} events "
+                      f"(purple lines) in {zs.t[-1] - t0:.2f} s", fontsize=9)
+        ax2.set_ylabel("u")
+        ax2.legend(fontsize=7, loc="upper right")
+        ax2.grid(alpha=0.3)
+    for k, s in enumerate(segs):
+        if len(s.event_times) > 1:
+            ax3.plot(s.event_times[1:], np.diff(s.event_times), ".", ms=3,
+                     color=_COLORS[k % len(_COLORS)], label=_seg_label(s))
+    _boundaries(ax3, result)
+    ax3.set_yscale("log")
+    ax3.set_xlabel("t [s]")
+    ax3.set_ylabel("inter-event time [s]")
+    ax3.set_title("time between consecutive events", fontsize=9)
+    if segs and any(len(s.event_times) > 1 for s in segs):
+        ax3.legend(fontsize=7, loc="upper right")
+    ax3.grid(alpha=0.3, which="both")
+    return fig
+
+
+def plot_critic(result):
+    """Critic weights over time, per segment."""
+    segs = [s for s in _segments(result) if s.critic_history is not None and s.critic_t is not None]
+    fig = _figure(10, 4.5)
+    ax = fig.add_subplot(1, 1, 1)
+    for k, s in enumerate(segs):
+        W = s.critic_history
+        labels = list(s.basis_labels) if len(s.basis_labels) == W.shape[1] else \
+            [f"w{i}" for i in range(W.shape[1])]
+        for i in range(W.shape[1]):
+            ax.plot(s.critic_t, W[:, i], color=_COLORS[i % len(_COLORS)], lw=1.0,
+                    ls="-" if k % 2 == 0 else "-.",
+                    label=labels[i] if k == 0 and W.shape[1] <= 12 else None)
+    _boundaries(ax, result)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("critic weight")
+    ax.set_title("critic weights theta_c over time (dotted lines: segment boundaries)", fontsize=9)
+    if segs and segs[0].critic_history.shape[1] <= 12:
+        ax.legend(fontsize=7, loc="upper right", ncol=2)
+    if not segs:
+        ax.text(0.5, 0.5, "no critic history", transform=ax.transAxes, ha="center")
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def _layered_layout(G, start) -> dict:
+    """Nodes in columns by BFS distance from ``start``, spread vertically."""
+    import networkx as nx
+
+    dist = nx.single_source_shortest_path_length(G, start) if start in G else {}
+    far = max(dist.values(), default=0) + 1
+    layers: dict[int, list] = {}
+    for v in G.nodes:
+        layers.setdefault(dist.get(v, far), []).append(v)
+    pos = {}
+    for d, vs in layers.items():
+        vs = sorted(vs, key=str)
+        for i, v in enumerate(vs):
+            pos[v] = (float(d), (len(vs) - 1) / 2.0 - i)
+    return pos
+
+
+def _draw_automaton(ax, automaton, visited_edges: list, planned_edges: set, title: str) -> None:
+    import networkx as nx
+    from matplotlib.patches import FancyArrowPatch
+
+    G = automaton.to_networkx()
+    pos = _layered_layout(G, automaton.initial)
+    accepting = set(automaton.accepting)
+    order: dict[tuple, list[int]] = {}
+    for k, e in enumerate(visited_edges):
+        order.setdefault(e, []).append(k + 1)
+    for (u, v, data) in G.edges(data=True):
+        label = str(data.get("label", data.get("guard", "")))
+        taken = (u, v) in order
+        planned = (u, v) in planned_edges
+        color = "tab:red" if taken else ("tab:blue" if planned else "0.55")
+        lw = 2.4 if taken else (1.6 if planned else 0.9)
+        if u == v:
+            x, y = pos[u]
+            loop = FancyArrowPatch((x - 0.08, y + 0.08), (x + 0.08, y + 0.08),
+                                   connectionstyle="arc3,rad=-1.6", arrowstyle="-|>",
+                                   mutation_scale=10, color=color, lw=lw)
+            ax.add_patch(loop)
+            ax.text(x, y + 0.33, label, fontsize=7, ha="center", color=color)
+            continue
+        rad = 0.25 if G.has_edge(v, u) else 0.08
+        arrow = FancyArrowPatch(pos[u], pos[v], connectionstyle=f"arc3,rad={rad}", arrowstyle="-|>",
+                                mutation_scale=12, color=color, lw=lw, shrinkA=14, shrinkB=14)
+        ax.add_patch(arrow)
+        mx = (pos[u][0] + pos[v][0]) / 2
+        my = (pos[u][1] + pos[v][1]) / 2 + rad * 0.6 * (1 if pos[v][0] >= pos[u][0] else -1)
+        txt = label + (f"  [{','.join(map(str, order[(u, v)]))}]" if taken else "")
+        ax.text(mx, my, txt, fontsize=7, ha="center", color=color,
+                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
+    sinks_rej = {q for q in G.nodes if q not in accepting and _is_sink(automaton, q)}
+    for q, (x, y) in pos.items():
+        fc = "#d8f0d8" if q in accepting else ("#f6d5d5" if q in sinks_rej else "white")
+        ax.plot(x, y, "o", ms=26, mfc=fc, mec="k", mew=1.2)
+        if q in accepting:
+            ax.plot(x, y, "o", ms=20, mfc="none", mec="k", mew=1.0)
+        ax.text(x, y, str(q), ha="center", va="center", fontsize=8)
+    x0, y0 = pos[automaton.initial]
+    ax.annotate("", xy=(x0 - 0.12, y0), xytext=(x0 - 0.45, y0),
+                arrowprops=dict(arrowstyle="-|>", color="k"))
+    xs = [p[0] for p in pos.values()]
+    ys = [p[1] for p in pos.values()]
+    ax.set_xlim(min(xs) - 0.6, max(xs) + 0.6)
+    ax.set_ylim(min(ys) - 0.7, max(ys) + 0.8)
+    ax.set_axis_off()
+    ax.set_title(title, fontsize=9)
+
+
+def _is_sink(automaton, q) -> bool:
+    try:
+        return bool(automaton.is_sink(q))
+    except Exception:  # noqa: BLE001
+        return False
+
+
+def plot_automaton(result):
+    """The co-safe automaton (and the safe one) with the edges taken (red, numbered in order)
+    and the planned ones (blue)."""
+    panels = [("cosafe", result.cosafe)] + ([("safe", result.safe)] if result.safe is not None else [])
+    fig = _figure(6.5 * len(panels), 4.8)
+    axes = fig.subplots(1, len(panels))
+    axes = np.atleast_1d(axes)
+    planned: set = set()
+    plans = ([result.plan] if result.plan is not None else []) + [r.plan for r in result.replans]
+    for p in plans:
+        for s in getattr(p, "stages", ()):
+            planned.add((s.source, s.target))
+    for ax, (which, aut) in zip(axes, panels):
+        visited = []
+        for st in result.steps:
+            pair = st.cosafe if which == "cosafe" else st.safe
+            if pair is not None and pair[0] != pair[1]:
+                visited.append(tuple(pair))
+        title = ("co-safe automaton (good prefixes; green: accepting, red fill: rejecting sink)"
+                 if which == "cosafe" else "safe automaton (bad prefixes; green: violated)")
+        _draw_automaton(ax, aut, visited, planned if which == "cosafe" else set(),
+                        title + "\nred: edges taken [order], blue: planned")
+    return fig
+
+
+def write_plots(result, out: Path, problems: list[str] | None = None) -> dict[str, str]:
+    """Draw every figure into ``out``; a figure that fails is reported in ``problems``."""
+    out = Path(out)
+    problems = problems if problems is not None else []
+    written = {}
+    makers = {"states.png": plot_states, "tracking_error.png": plot_tracking_error,
+              "control.png": plot_control, "critic.png": plot_critic,
+              "automaton.png": plot_automaton}
+    for name, fn in makers.items():
+        if name == "automaton.png" and result.cosafe is None:
+            continue
+        if not _segments(result) and name != "automaton.png":
+            continue
+        try:
+            fig = fn(result)
+            _save(fig, out / name)
+            written[name] = PLOT_FILES[name]
+        except Exception as exc:  # noqa: BLE001 - one bad figure must not lose the others
+            problems.append(f"{name} not drawn: {type(exc).__name__}: {exc}")
+    return written
