@@ -11,9 +11,12 @@ kept small (an irredundant sum of products).
 Conventions
 -----------
 - States are the integers ``0 .. num_states - 1``; the initial state is ``0``;
-  the others are numbered in breadth-first order from it, successors taken in
-  a fixed order (letters without the first atom of the diagram before letters
-  with it), so the numbering is deterministic.
+  the others are numbered in breadth-first order from it, the successors of a
+  state taken in the order of the smallest letter leading to each (letters
+  compared as bit strings over the atoms in natural order, ``p2`` before
+  ``p10``, an absent atom before a present one).  The numbering depends only
+  on the automaton, not on how the formula was written: ``F a & F b`` and
+  ``F b & F a`` give equal automata.
 - The automaton is *complete*: every state has a successor for every letter.
   The rejecting sink (the state from which nothing is accepted any more) is a
   state like any other and is **counted** in :attr:`num_states` when it
@@ -585,18 +588,54 @@ class Automaton:
                    _order=order, _nodes=nodes, _roots=roots)
 
     # -- comparison -------------------------------------------------------------------------
-    def _key(self):
-        return (self.atoms, self._order, self.num_states, self.accepting, self.prefixes,
-                self._nodes, self._roots)
+    def _canonical_tables(self) -> tuple:
+        """Per state, ``((target, guard), ...)`` with guards as BDDs over the sorted atoms.
+
+        Independent of the diagram's internal variable order, so that two
+        automata with the same numbering and transitions compare equal.
+        """
+        hit = self._cache.get("canon")
+        if hit is not None:
+            return hit
+        b = BDD()
+        level = {a: i for i, a in enumerate(self.atoms)}
+        lit = [level[a] for a in self._order]
+        nodes = self._nodes
+        memo: dict[int, dict[int, int]] = {}
+
+        def visit(r: int) -> dict[int, int]:
+            if r < 0:
+                return {~r: 1}
+            m = memo.get(r)
+            if m is None:
+                lv, lo, hi = nodes[r]
+                x = b.var_node(lit[lv])
+                dl, dh = visit(lo), visit(hi)
+                m = {}
+                for t in dl.keys() | dh.keys():
+                    m[t] = b.ite(x, dh.get(t, 0), dl.get(t, 0))
+                memo[r] = m
+            return m
+
+        tables = tuple(tuple(sorted(visit(root).items())) for root in self._roots)
+        # the BDD node numbers depend on construction order: replace them by their cubes
+        out = tuple(tuple((t, tuple(b.isop(g))) for t, g in tab) for tab in tables)
+        self._cache["canon"] = out
+        return out
 
     def __eq__(self, other: object) -> bool:
-        """Structural equality (same numbering, same transitions, same acceptance)."""
+        """Equal numbering, acceptance and transitions (whatever the internal variable order)."""
         if not isinstance(other, Automaton):
             return NotImplemented
-        return self._key() == other._key()
+        head = (self.atoms, self.num_states, self.accepting, self.prefixes)
+        if head != (other.atoms, other.num_states, other.accepting, other.prefixes):
+            return False
+        if self._order == other._order:
+            return (self._nodes, self._roots) == (other._nodes, other._roots)
+        return self._canonical_tables() == other._canonical_tables()
 
     def __hash__(self) -> int:
-        return hash(self._key())
+        return hash((self.atoms, self.num_states, self.accepting, self.prefixes))
 
 
 def _diagram_from_guards(b: BDD, tables: list[dict[int, int]]):

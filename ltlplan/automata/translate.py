@@ -37,6 +37,7 @@ Examples
 
 from __future__ import annotations
 
+import re
 import sys
 from typing import Iterable
 
@@ -223,13 +224,10 @@ def _prepare(formula: Formula | str, prefixes: str) -> tuple[Formula, Formula]:
     return formula, g
 
 
-def _atom_order(f: Formula) -> list[str]:
-    """Atoms in order of first occurrence (a good BDD order for most missions)."""
-    seen: dict[str, None] = {}
-    for h in iter_subformulas(f):
-        if isinstance(h, Atom):
-            seen.setdefault(h.name, None)
-    return list(seen)
+def _natural_key(name: str) -> tuple:
+    """Sort key putting ``p2`` before ``p10`` (the variable order of the diagrams)."""
+    return tuple((0, int(part), "") if part.isdigit() else (1, 0, part)
+                 for part in re.split(r"(\d+)", name) if part != "") + ((2, 0, name),)
 
 
 # =========================================================================================
@@ -672,8 +670,7 @@ def translate(formula: Formula | str, *, prefixes: str = "good",
         raise ValueError(f"max_states must be a positive integer, not {max_states!r}")
     source, g = _prepare(formula, prefixes)
     atoms = sorted({h.name for h in iter_subformulas(source) if isinstance(h, Atom)})
-    order = _atom_order(g)
-    order += [a for a in atoms if a not in order]
+    order = sorted(atoms, key=_natural_key)
     old_limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(old_limit, 20_000))
     try:
