@@ -21,13 +21,13 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterator
+from typing import Any, Callable, Iterator
 
 __all__ = [
     "Span", "Formula", "Const", "Atom", "Not", "And", "Or", "Implies", "Equiv", "Xor",
     "Next", "Eventually", "Always", "Until", "Release", "WeakUntil", "StrongRelease",
     "TRUE", "FALSE", "and_", "or_", "not_", "UNARY", "BINARY", "NARY", "TEMPORAL",
-    "iter_subformulas",
+    "iter_subformulas", "fold", "depth",
 ]
 
 
@@ -272,3 +272,44 @@ def iter_subformulas(f: Formula) -> Iterator[Formula]:
         g = stack.pop()
         yield g
         stack.extend(reversed(g.children))
+
+
+def fold(f: Formula, combine: Callable[[Formula, list], Any]) -> Any:
+    """Bottom-up fold of ``f`` without recursion: ``combine(node, [results of children])``.
+
+    Examples
+    --------
+    >>> from ltlplan.logic.syntax import Atom, Until, fold
+    >>> fold(Until(Atom("a"), Atom("b")), lambda g, rs: 1 + sum(rs))
+    3
+    """
+    results: list = []
+    stack: list = [(f, -1)]
+    while stack:
+        g, n = stack.pop()
+        if n < 0:
+            kids = g.children
+            stack.append((g, len(kids)))
+            stack.extend((k, -1) for k in reversed(kids))
+        else:
+            if n:
+                args = results[-n:]
+                del results[-n:]
+            else:
+                args = []
+            results.append(combine(g, args))
+    return results[0]
+
+
+def depth(f: Formula) -> int:
+    """Nesting depth of operators: 0 for atoms and constants, ``1 + max`` over the operands else.
+
+    ``And``/``Or`` are flat, so ``a & b & c`` has depth 1.
+
+    Examples
+    --------
+    >>> from ltlplan.logic.syntax import Atom, Eventually, and_, depth
+    >>> depth(and_(Atom("a"), Atom("b"), Eventually(Atom("c"))))
+    2
+    """
+    return fold(f, lambda g, ds: 1 + max(ds) if ds else 0)
