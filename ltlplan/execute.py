@@ -618,11 +618,13 @@ class _Runner:
         became_true = tuple(sorted(letter - prev))
         became_false = tuple(sorted(prev - letter))
         guard = None
-        try:
-            g = automaton.guard(src, dst)
-            guard = None if g is None else str(g)
-        except Exception:  # noqa: BLE001 - a guard we cannot print is not an error
-            guard = None
+        for meth in ("label", "guard"):
+            try:
+                g = getattr(automaton, meth)(src, dst)
+                guard = None if g is None else str(g)
+                break
+            except Exception:  # noqa: BLE001 - a guard we cannot print is not an error
+                continue
         cause = []
         if became_true:
             cause.append(f"{', '.join(became_true)} became true")
@@ -955,12 +957,14 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
     probe = mission.controller.build()
     runner.input_bound = _input_bound(probe)
     try:
-        # the first letter, at t0
-        outcome = runner.read(runner.t, runner.x, mission.letter(runner.t, runner.x), 0, None,
-                              "stage", initial=True)
+        # the first letter, at t0 (the plan starts before it is read)
+        stages = list(plan.stages)
+        outcome = runner.read(runner.t, runner.x, mission.letter(runner.t, runner.x), 0,
+                              stages[0] if stages else None, "stage", initial=True)
         if outcome == "violation":
             raise _Stop("violation", runner.violation.message)
-        stages = list(plan.stages)
+        if outcome == "reached":  # the first planned edge is taken at once
+            stages.pop(0)
         last_seg: Segment | None = None
         last_ctrl = None
         expected = stages[0].source if stages else None
@@ -1026,10 +1030,11 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
         t_acc = next((s.t for s in runner.steps if s.kind == "accept"), runner.t)
         detail = (f"co-safe part accepted at t = {t_acc:.3f} s after {n_st} stage(s)"
                   f"{_replans_text(runner)}")
-        if runner.safe is not None or sim.hold_time > 0:
-            detail += (f"; the safe part held" if runner.safe is not None else "")
-            if sim.hold_time > 0:
-                detail += f"{' and' if runner.safe is not None else '; '} for a hold of {sim.hold_time:g} s"
+        hold = f" (including a hold of {sim.hold_time:g} s after acceptance)" if sim.hold_time > 0 else ""
+        if runner.safe is not None:
+            detail += f"; the safe part held throughout{hold}"
+        elif hold:
+            detail += f"; kept running for a hold of {sim.hold_time:g} s"
         return _result(runner, wall0, satisfied=True, complete=True, reason="satisfied", detail=detail)
     except _Stop as stop:
         return _result(runner, wall0, satisfied=False, complete=True, reason=stop.reason,

@@ -39,8 +39,9 @@ PLOT_FILES = {
     "automaton.png": "automaton with the path taken",
 }
 
-_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
-           "tab:pink", "tab:olive", "tab:cyan"]
+_COLORS = ["tab:blue", "tab:orange", "tab:purple", "tab:red", "tab:brown", "tab:cyan",
+           "tab:pink", "tab:olive", "tab:gray"]
+_SAFE = "tab:green"
 
 
 def _figure(w: float, h: float):
@@ -183,7 +184,7 @@ def plot_states(result):
         ax.set_title("state space (dashed: references; markers: automaton edges)", fontsize=9)
         if note:
             ax.text(0.02, 0.02, note, transform=ax.transAxes, fontsize=7, color="tab:green")
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="best", framealpha=0.8)
         ax.grid(alpha=0.3)
     for i in range(n):
         ax = fig.add_subplot(gs[i, 1] if n >= 2 else gs[:, :])
@@ -315,7 +316,12 @@ def plot_control(result):
             ax3.plot(s.event_times[1:], np.diff(s.event_times), ".", ms=3,
                      color=_COLORS[k % len(_COLORS)], label=_seg_label(s))
     _boundaries(ax3, result)
-    ax3.set_yscale("log")
+    dts = np.concatenate([np.diff(s.event_times) for s in segs if len(s.event_times) > 1] or [np.zeros(0)])
+    dts = dts[dts > 0]
+    if len(dts) and dts.max() > 20 * dts.min():
+        ax3.set_yscale("log")
+    else:
+        ax3.set_ylim(bottom=0)
     ax3.set_xlabel("t [s]")
     ax3.set_ylabel("inter-event time [s]")
     ax3.set_title("time between consecutive events", fontsize=9)
@@ -351,23 +357,35 @@ def plot_critic(result):
 
 
 def _layered_layout(G, start) -> dict:
-    """Nodes in columns by BFS distance from ``start``, spread vertically."""
+    """Nodes in columns: topological generations when the graph without self-loops is acyclic
+    (co-safe DFAs usually are), else the BFS distance from ``start``; spread vertically."""
     import networkx as nx
 
-    dist = nx.single_source_shortest_path_length(G, start) if start in G else {}
-    far = max(dist.values(), default=0) + 1
+    H = nx.DiGraph()
+    H.add_nodes_from(G.nodes)
+    H.add_edges_from((u, v) for u, v in G.edges if u != v)
+    layer: dict = {}
+    if nx.is_directed_acyclic_graph(H):
+        for d, gen in enumerate(nx.topological_generations(H)):
+            for v in gen:
+                layer[v] = d
+    else:
+        dist = nx.single_source_shortest_path_length(H, start) if start in H else {}
+        far = max(dist.values(), default=0) + 1
+        layer = {v: dist.get(v, far) for v in G.nodes}
     layers: dict[int, list] = {}
     for v in G.nodes:
-        layers.setdefault(dist.get(v, far), []).append(v)
+        layers.setdefault(layer[v], []).append(v)
     pos = {}
     for d, vs in layers.items():
         vs = sorted(vs, key=str)
         for i, v in enumerate(vs):
-            pos[v] = (float(d), (len(vs) - 1) / 2.0 - i)
+            pos[v] = (1.3 * float(d), 1.2 * ((len(vs) - 1) / 2.0 - i))
     return pos
 
 
-def _draw_automaton(ax, automaton, visited_edges: list, planned_edges: set, title: str) -> None:
+def _draw_automaton(ax, automaton, visited_edges: list, planned_edges: set, title: str,
+                    accept_fill: str = "#d8f0d8") -> None:
     import networkx as nx
     from matplotlib.patches import FancyArrowPatch
 
@@ -402,7 +420,7 @@ def _draw_automaton(ax, automaton, visited_edges: list, planned_edges: set, titl
                 bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
     sinks_rej = {q for q in G.nodes if q not in accepting and _is_sink(automaton, q)}
     for q, (x, y) in pos.items():
-        fc = "#d8f0d8" if q in accepting else ("#f6d5d5" if q in sinks_rej else "white")
+        fc = accept_fill if q in accepting else ("#f6d5d5" if q in sinks_rej else "white")
         ax.plot(x, y, "o", ms=26, mfc=fc, mec="k", mew=1.2)
         if q in accepting:
             ax.plot(x, y, "o", ms=20, mfc="none", mec="k", mew=1.0)
@@ -443,10 +461,14 @@ def plot_automaton(result):
             pair = st.cosafe if which == "cosafe" else st.safe
             if pair is not None and pair[0] != pair[1]:
                 visited.append(tuple(pair))
-        title = ("co-safe automaton (good prefixes; green: accepting, red fill: rejecting sink)"
-                 if which == "cosafe" else "safe automaton (bad prefixes; green: violated)")
-        _draw_automaton(ax, aut, visited, planned if which == "cosafe" else set(),
-                        title + "\nred: edges taken [order], blue: planned")
+        if which == "cosafe":
+            title = ("co-safe automaton (good prefixes; green: accepting, red fill: rejecting sink)"
+                     "\nred: edges taken [order], blue: planned")
+        else:
+            title = ("safe automaton (bad prefixes; red fill: accepting = violated)"
+                     "\nred: edges taken [order]")
+        _draw_automaton(ax, aut, visited, planned if which == "cosafe" else set(), title,
+                        accept_fill="#d8f0d8" if which == "cosafe" else "#f6d5d5")
     return fig
 
 
