@@ -73,7 +73,8 @@ from ..errors import ControllerError, MissionError, NoAcceptingPathError
 from ..logic.syntax import FALSE, Formula
 from .letters import (DEFAULT_MAX_LETTERS, default_exclusive, format_letter, formula_atoms,
                       letter_key, producible_letters, uses_next)
-from .weights import GRID_POINTS, STAGE_COST, STAY_COST, letter_distance, time_grid
+from .weights import (GRID_POINTS, STAGE_COST, STAY_COST, region_distance, time_grid,
+                      track_distance)
 
 __all__ = ["Stage", "Plan", "plan"]
 
@@ -147,8 +148,12 @@ class Stage:
     inside : tuple of str
         Inside predicates true in every letter that keeps the run in ``source`` and in ``letter``.
     avoid : tuple of str
-        Predicates false in every producible letter that keeps the run in ``source`` (excluding
-        those of ``letter``): to be monitored (the barrier cannot enforce them).
+        Predicates that must stay false during the stage: false in every producible letter that
+        keeps the run in ``source``, not in ``letter``, and fatal (every producible letter that
+        makes it true leads to the co-safe rejecting sink, or a state from which acceptance is
+        impossible, or a bad state of the safety automaton).  To be monitored: the barrier
+        cannot enforce them.  (Without the "fatal" condition, ``F p1 | F p2`` would list ``p2``
+        while tracking ``p1``, although reaching ``p2`` satisfies the mission too.)
     stay_guard : Formula
         Guard of the self-loop of ``source`` in the co-safe automaton.
     guard : Formula
@@ -349,7 +354,7 @@ def _where(mission, key: str) -> dict:
 # ---------------------------------------------------------------------------- plan
 
 def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: float = 0.0,
-         stage_cost: float = STAGE_COST, max_letters: int = DEFAULT_MAX_LETTERS,
+         letter: frozenset | None = None, stage_cost: float = STAGE_COST, max_letters: int = DEFAULT_MAX_LETTERS,
          grid_points: int = GRID_POINTS) -> Plan:
     """Plan a mission: the cheapest accepting path of the product automaton, as stages.
 
@@ -363,6 +368,9 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         The physical state reached (default: ``mission.initial_state``).
     t0 : float
         The time reached (global mission time) [s].
+    letter : frozenset of str, optional
+        The last letter read before replanning.  Used only when a formula has ``X``
+        (stutter-free reading: the next letter must differ from it).
     stage_cost : float
         Constant added per stage (fewer stages win at equal distance).
     max_letters : int
@@ -461,28 +469,29 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         ("start",): {"P": np.broadcast_to(x_start, (T.size, n)), "reference": x0_ref,
                      "trajectory": None}}
 
-    def position(ctx: tuple) -> dict:
+    def position(ctx: tuple) -> dict | None:
+        """Where a stage ends: samples P (T, n), the reference tracked, its trajectory name.
+
+        None for a region goal whose regions have no common interior."""
         if ctx in positions:
             return positions[ctx]
-        if ctx[0] == "track":
+        if ctx[0] in ("track", "at"):
             pred = mission.predicates[ctx[1]]
-            entry = {"P": samples[pred.trajectory], "reference": mission.trajectories[pred.trajectory],
+            P = samples[pred.trajectory]
+            if ctx[0] == "at":  # pinned at the switching time (the letter needs more than p)
+                P = np.broadcast_to(P[ctx[2]], P.shape)
+            entry = {"P": P, "reference": mission.trajectories[pred.trajectory],
                      "trajectory": pred.trajectory}
-        else:  # ("point", goal regions, stage regions)
-            point = None
-            for group in (ctx[1] | ctx[2], ctx[1], frozenset(sorted(ctx[1])[:1])):
-                try:
-                    point = _centre(_intersection(mission, group))
-                    break
-                except ControllerError:
-                    continue
-            if point is None:
-                raise MissionError(f"region of predicate {sorted(ctx[1])[0]} has an empty interior",
-                                   **_where(mission, f"predicates.{sorted(ctx[1])[0]}"))
-            label = " & ".join(sorted(ctx[1]))
-            entry = {"P": np.broadcast_to(point, (T.size, n)),
-                     "reference": Reference.constant(point, name=f"centre of {label}"),
-                     "trajectory": None}
+        else:  # ("point", goal regions, regions kept during the stage)
+            try:
+                point = _centre(_intersection(mission, ctx[1] | ctx[2]))
+            except ControllerError:
+                entry = None
+            else:
+                label = " & ".join(sorted(ctx[1]))
+                entry = {"P": np.broadcast_to(point, (T.size, n)),
+                         "reference": Reference.constant(point, name=f"centre of {label}"),
+                         "trajectory": None}
         positions[ctx] = entry
         return entry
 
@@ -499,32 +508,76 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         return tuple(a for a in letters if stepC(q, a) in accepting
                      and (stepS is None or stepS(s, a) == s))
 
-    dist_cache: dict = {}
+    def fatal(q, s, name: str) -> bool:
+        """Whether every producible letter with ``name`` true leads off every accepting path."""
+        with_it = [a for a in letters if name in a]
+        return bool(with_it) and all(
+            stepC(q, a) not in live or (stepS is not None and stepS(s, a) in bad) for a in with_it)
 
-    def stage_edge(q, s, ctx, a):
-        """(weight, goal, next ctx, switch index) of the stage edge reading ``a`` at (q, s)."""
-        stay = stay_letters(q, s)
-        kept = _common_true(stay) if stay else frozenset()
-        needed = a - kept
-        inside_stage = frozenset(nm for nm in _common_true(stay + (a,))
-                                 if mission.predicates[nm].kind == "inside")
+    goal_cache: dict = {}
+
+    def goal_cost(ctx: tuple, needed: frozenset, inside_stage: frozenset):
+        """(distance, grid index, goal, next position) for making ``needed`` true from ``ctx``;
+        None when the needed predicates cannot hold together on the horizon."""
+        key = (ctx, needed, inside_stage)
+        if key in goal_cache:
+            return goal_cache[key]
+        P = position(ctx)["P"]
         tracks = sorted(nm for nm in needed if mission.predicates[nm].kind == "track")
         insides = sorted(nm for nm in needed if mission.predicates[nm].kind == "inside")
+        result = None
         if tracks:
-            goal, ctx2 = tracks[0], ("track", tracks[0])
+            g = mission.predicates[tracks[0]]
+            Z = samples[g.trajectory]
+            cost = track_distance(g, P, Z)
+            others = [nm for nm in sorted(needed) if nm != g.name]
+            if others:
+                # the run arrives near z(t): the others must hold within eps of it at that time
+                resid = np.zeros(T.size)
+                for nm in others:
+                    o = mission.predicates[nm]
+                    r = (track_distance(o, Z, samples[o.trajectory]) if o.kind == "track"
+                         else region_distance(mission.regions[o.region], Z))
+                    resid = np.maximum(resid, r)
+                ok = resid <= float(g.epsilon) * (1 + 1e-12)
+                if ok.any():
+                    cost = np.where(ok, cost, np.inf)
+                    i = int(np.argmin(cost))
+                    result = (float(cost[i]), i, g.name, ("at", g.name, i))
+            else:
+                i = int(np.argmin(cost))
+                result = (float(cost[i]), i, g.name, ("track", g.name))
         elif insides:
-            goal, ctx2 = insides[0], ("point", frozenset(insides), inside_stage)
+            ctx2 = ("point", frozenset(insides), inside_stage)
+            if position(ctx2) is not None:
+                cost = np.zeros(T.size)
+                for nm in insides:
+                    cost = np.maximum(cost, region_distance(
+                        mission.regions[mission.predicates[nm].region], P))
+                i = int(np.argmin(cost))
+                result = (float(cost[i]), i, insides[0], ctx2)
         else:
-            goal, ctx2 = None, ctx
-        dkey = (ctx, needed)
-        if dkey not in dist_cache:
-            dist_cache[dkey] = letter_distance(mission, needed, position(ctx)["P"], samples)
-        d, i = dist_cache[dkey]
+            result = (0.0, 0, None, ctx)
+        goal_cache[key] = result
+        return result
+
+    def stage_edge(q, s, ctx, a):
+        """(weight, goal, next position, switch index) of the stage edge reading ``a`` at
+        (q, s), or None if its letter is not producible on the horizon."""
+        stay = stay_letters(q, s)
+        needed = a - (_common_true(stay) if stay else frozenset())
+        inside_stage = frozenset(nm for nm in _common_true(stay + (a,))
+                                 if mission.predicates[nm].kind == "inside")
+        r = goal_cost(ctx, needed, inside_stage)
+        if r is None:
+            return None
+        d, i, goal, ctx2 = r
         return stage_cost + d, goal, ctx2, i
 
     # -- 4. build the product search graph from the start -------------------------------
     G = nx.DiGraph()
-    start_node = (q_init, s_init, ("start",), None)
+    last = frozenset(letter) & names if (letter is not None and stutter_free) else None
+    start_node = (q_init, s_init, ("start",), last)
     G.add_node(start_node)
     frontier = [start_node]
     seen = {start_node}
@@ -549,7 +602,10 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
                     continue  # a pure self-loop: reading it changes nothing
                 w, kind, goal, ctx2, i = STAY_COST, "stay", None, ctx, 0
             else:
-                w, goal, ctx2, i = stage_edge(q, s, ctx, a)
+                r = stage_edge(q, s, ctx, a)
+                if r is None:
+                    continue
+                w, goal, ctx2, i = r
                 kind = "stage"
             v = (q2, s2, ctx2, nxt)
             cand = (w, letter_key(a))
@@ -633,7 +689,8 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         inside = tuple(sorted(nm for nm in _common_true(stay + (a,))
                               if mission.predicates[nm].kind == "inside"))
         avoid = tuple(sorted(nm for nm in names
-                             if all(nm not in b for b in stay) and nm not in a))
+                             if nm not in a and all(nm not in b for b in stay)
+                             and all(fatal(q, ss, nm) for ss in stage_safe_states)))
         goal = e["goal"]
         if goal is None:
             ref, traj = prev_ref["reference"], prev_ref["trajectory"]
@@ -670,7 +727,12 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
 
     qf, sf = path[-1]
     holds_ = hold_letters(qf, sf)
-    hold = last_letter if last_letter in holds_ else holds_[0]
+    try:
+        first = mission.letter(t0, x_start) & names
+    except Exception:  # noqa: BLE001 - evaluation problems surface when the run starts
+        first = None
+    # hold: the last planned letter if it can be held, else the letter true now, else the first
+    hold = next((a for a in (last_letter, first) if a in holds_), holds_[0])
 
     # -- 7. checks ------------------------------------------------------------------------
     if stages and stages[0].safe_set is not None and not stages[0].safe_set.contains(x_start):
@@ -712,10 +774,6 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
                      f"simulation.horizon = {sim.horizon:g} s")
 
     # -- 8. the first letter of the run --------------------------------------------------
-    try:
-        first = mission.letter(t0, x_start) & names
-    except Exception:  # noqa: BLE001 - evaluation problems surface when the run starts
-        first = None
     if first is not None:
         q1 = stepC(q_init, first)
         if stepS is not None and stepS(s_init, first) in bad:

@@ -6,8 +6,8 @@ while staying in the source state), starting from the *position* where the previ
 ends:
 
 * at the start, the state ``x0`` (held constant);
-* after a stage that tracked a reference ``z``, the reference ``z`` itself: the system is on
-  ``z``, and it can switch to the next goal at whatever time suits it best.
+* after a stage that tracked a reference ``z``, the reference ``z`` itself (the system is on
+  ``z`` and can switch to the next goal when it suits), or a point (see below).
 
 Both are sampled on one time grid ``t0 + linspace(0, horizon, N)`` (``simulation.horizon``).
 The distance of a position ``P(t)`` to a predicate is
@@ -15,14 +15,27 @@ The distance of a position ``P(t)`` to a predicate is
 * track ``||x_S - z(t)_S|| <= eps``:  ``max(0, ||P(t)_S - z(t)_S|| - eps)``;
 * inside a region ``lower <= A x <= upper``: the largest row violation divided by the row
   norm, ``max_i max(0, lower_i - a_i P, a_i P - upper_i) / ||a_i||`` (a lower bound of the
-  Euclidean distance, exact when one row is violated);
+  Euclidean distance, exact when one row is violated).
 
-and the distance of a letter is ``min_t max_p d_p(t)`` over the needed predicates ``p``
-(they must hold at the same time).  The minimising grid time is the estimated switching time.
-The edge weight is that distance plus :data:`STAGE_COST` for an edge that changes the co-safe
-state (so that, at equal distance, fewer stages win), or :data:`STAY_COST` for an edge that
-only moves the safety automaton or changes the letter without a new goal (staying costs
-nothing but a tie-breaking epsilon; all weights are positive, so shortest paths are simple).
+The weight of an edge whose needed set is
+
+* one tracking predicate ``p``: ``min_t d_p(P(t))``; the next stage starts *on* ``z_p`` (free
+  to switch at any time);
+* a tracking predicate ``p`` (the goal) and more (e.g. ``p`` while inside a region): the run
+  arrives near ``z_p(t)``, so the others must hold within ``eps_p`` of ``z_p(t)``; the weight is
+  ``min d_p(P(t))`` over the grid times where they do, and the next stage starts at the point
+  ``z_p(t*)``.  If they hold at no grid time the letter is not producible on the horizon and the
+  edge is dropped;
+* only inside predicates: ``min_t max_r d_r(P(t))``; the next stage starts at the centre of the
+  intersection of their regions and of the regions kept during the stage (Chebyshev centre,
+  unconstrained states 0); an empty intersection drops the edge;
+* empty (the edge is taken by making something false): 0, and the position does not change.
+
+The minimising grid time is recorded as the stage's estimated switching time.  The edge weight
+is that distance plus :data:`STAGE_COST` for an edge that changes the co-safe state (so that,
+at equal distance, fewer stages win), or :data:`STAY_COST` for an edge that only moves the
+safety automaton or changes the letter without a new goal (staying costs nothing but a
+tie-breaking epsilon; all weights are positive, so shortest paths are simple).
 
 Examples
 --------
@@ -39,7 +52,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["STAGE_COST", "STAY_COST", "GRID_POINTS", "time_grid", "track_distance",
-           "region_distance", "letter_distance"]
+           "region_distance"]
 
 #: constant added to every edge that changes the co-safe state (fewer stages win ties)
 STAGE_COST = 1e-2
@@ -89,41 +102,3 @@ def region_distance(polytope, P: np.ndarray) -> np.ndarray:
     q = P @ polytope.A.T
     viol = np.maximum(polytope.lower - q, q - polytope.upper) / polytope.row_norms
     return np.maximum(0.0, viol.max(axis=1))
-
-
-def letter_distance(mission, needed, P: np.ndarray, samples: dict) -> tuple[float, int]:
-    """``(min_t max_p d_p(t), argmin index)`` for the needed predicates from positions ``P``.
-
-    Parameters
-    ----------
-    mission : Mission
-    needed : iterable of str
-        Predicate names that must become true together.
-    P : array (T, n)
-        The position on the time grid.
-    samples : dict
-        Trajectory name -> samples (T, n) on the same grid.
-
-    Returns
-    -------
-    (float, int)
-        The distance and the first grid index at which it is reached (0 when nothing is needed).
-
-    Examples
-    --------
-    >>> letter_distance(None, (), None, {})
-    (0.0, 0)
-    """
-    needed = sorted(needed)
-    if not needed:
-        return 0.0, 0
-    d = None
-    for name in needed:
-        p = mission.predicates[name]
-        if p.kind == "track":
-            dp = track_distance(p, P, samples[p.trajectory])
-        else:
-            dp = region_distance(mission.regions[p.region], P)
-        d = dp if d is None else np.maximum(d, dp)
-    i = int(np.argmin(d))
-    return float(d[i]), i

@@ -43,3 +43,23 @@ def paper_mission(safe="G p3", cosafe="F p2 & (!p2 U p1)", **kw):
 @pytest.fixture
 def paper():
     return paper_mission()
+
+
+def rescue_mission(safe="G work & G !obstacle", cosafe="F(search & F(charge & F base))", **kw):
+    """A search-and-rescue mission on the 2-D double integrator (px, py, vx, vy)."""
+    w = 0.2
+    H = [[0, 0, 1, 0], [0, 0, 0, 1], [-w * w, 0, 0, 0], [0, -w * w, 0, 0]]
+    trajectories = {"sweep": Reference.linear(H, [4.0, 0.0, 0.0, 4.0 * w])}
+    pos = [[1, 0, 0, 0], [0, 1, 0, 0]]
+    regions = {"work": Polytope(pos, [-10, -10], [10, 10]),
+               "charger": Polytope(pos, [-8, 6], [-6, 8]),
+               "home": Polytope(pos, [6, -8], [8, -6]),
+               "rock": Polytope(pos, [-1, -1], [1, 1])}
+    predicates = {"search": TrackPredicate("search", "sweep", 0.5, (0, 1)),
+                  "charge": InsidePredicate("charge", "charger"),
+                  "base": InsidePredicate("base", "home"),
+                  "work": InsidePredicate("work", "work"),
+                  "obstacle": InsidePredicate("obstacle", "rock")}
+    kw.setdefault("x0", (0.0, -5.0, 0.0, 0.0))
+    return make_mission(cosafe, safe, predicates=predicates, trajectories=trajectories,
+                        regions=regions, model="double_integrator_2d", **kw)
