@@ -127,7 +127,8 @@ def nnf(f: Formula) -> Formula:
         if isinstance(g, (Atom, Const)):
             return ()
         if isinstance(g, Not):
-            return ((g.operand, not neg, g.span),)
+            # `!F a` becomes `G !a` spanning the `!F a`; `!!a` is `a` with the span of `a`
+            return ((g.operand, not neg, g.operand.span if neg else g.span),)
         if isinstance(g, (And, Or)):
             return tuple((k, neg, k.span) for k in g.operands)
         if isinstance(g, Implies):
