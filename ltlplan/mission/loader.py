@@ -1,0 +1,713 @@
+"""Load a mission file: YAML -> validated, frozen :class:`~ltlplan.mission.model.Mission`.
+
+The work is done in three passes, each reporting errors as a
+:class:`~ltlplan.errors.MissionError` with file, line, column and key path:
+
+1. :mod:`ltlplan.mission.yamlsafe` reads the file with the safe loader and records the position
+   of every value (size limit, alias-bomb protection, duplicate keys, tags refused);
+2. :func:`ltlplan.mission.schema.check` validates it against the format table (unknown keys
+   with the closest valid key, types, missing keys, defaults);
+3. this module resolves names and builds the objects: the plant (compiled expressions with
+   symbolic Jacobians, a built-in model, or an opted-in Python entry point), the trajectories,
+   regions, predicates, the formulas (parsed, classified, atoms checked; positions inside a
+   formula are mapped into the file), the controller (through the registry) and the simulation
+   settings.
+
+Examples
+--------
+>>> from importlib import resources
+>>> m = load_mission_text('''
+... system: {model: paper}
+... initial_state: [1.0, -1.0]
+... trajectories:
+...   z1: {type: linear, H: [[0, 0.5], [-0.5, 0]], z0: [0, 0.5]}
+... predicates:
+...   p1: {track: z1, epsilon: 0.6}
+... specification: {cosafe: F p1}
+... ''', name="demo")
+>>> m.name, m.state_names, m.predicates["p1"].states
+('demo', ('x1', 'x2'), (0, 1))
+>>> m.where("predicates.p1.epsilon")
+(7, 28)
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+import inspect
+import math
+import os
+import re
+import warnings
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from ..errors import (ControllerError, ExpressionError, FormulaClassError, LtlplanError,
+                      LTLSyntaxError, MissionError)
+from . import schema as S
+from .yamlsafe import Document, child_path, load_yaml_file, load_yaml_text
+
+__all__ = ["load_mission", "load_mission_text"]
+
+_PREDICATE_NAME = re.compile(r"^[a-z][A-Za-z0-9_]*$")
+_LTL_WORDS = {"true", "false", "xor"}
+
+
+def load_mission(path: str | os.PathLike) -> "Mission":
+    """Load and validate a mission file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A YAML mission file (see the "Mission file reference" in README.md).
+
+    Returns
+    -------
+    Mission
+
+    Raises
+    ------
+    MissionError
+        For every kind of bad input, with ``path``, ``line``, ``column`` and ``key``
+        (``predicates.p1.epsilon``) set where known.
+
+    Examples
+    --------
+    >>> import ltlplan, pathlib
+    >>> p = pathlib.Path(ltlplan.__file__).parents[1] / "missions" / "paper_example.yaml"
+    >>> m = ltlplan.load_mission(p) if p.exists() else None
+    >>> m is None or m.specification.cosafe_text == "F p2 & (!p2 U p1)"
+    True
+    """
+    doc = load_yaml_file(path)
+    stem = os.path.splitext(os.path.basename(os.fspath(path)))[0]
+    return _Builder(doc, stem).build()
+
+
+def load_mission_text(text: str, *, name: str = "mission", path: str | None = None) -> "Mission":
+    """Load a mission from YAML text (``name`` is the default mission name)."""
+    doc = load_yaml_text(text, path=path)
+    return _Builder(doc, name).build()
+
+
+def _closest(word: str, options) -> str | None:
+    close = difflib.get_close_matches(str(word), sorted(options), n=1, cutoff=0.5)
+    return f"did you mean `{close[0]}`?" if close else None
+
+
+class _Builder:
+    def __init__(self, doc: Document, default_name: str) -> None:
+        self.doc = doc
+        self.default_name = default_name
+        self.params: dict[str, float] = {}
+
+    # ------------------------------------------------------------------ errors
+    def error(self, key: str, message: str, *, hint: str | None = None, at_key: bool = False,
+              offset: int | None = None) -> MissionError:
+        if offset is not None:
+            line, column = self.doc.position_in_string(key, offset)
+        elif at_key and key in self.doc.key_locations:
+            line, column = self.doc.key_locations[key]
+        else:
+            line, column = self.doc.where(key)
+        return MissionError(message, path=self.doc.path, key=key or None, line=line, column=column, hint=hint)
+
+    def number(self, text: str, key: str) -> float:
+        """A number written as a string: a constant expression over the parameters."""
+        from ..systems.expr import evaluate_constant
+
+        try:
+            return evaluate_constant(text, self.params)
+        except ExpressionError as exc:
+            raise self._expr_error(key, exc, "invalid number") from None
+
+    def _expr_error(self, key: str, exc: ExpressionError, what: str = "invalid expression") -> MissionError:
+        offset = getattr(exc, "offset", max(0, exc.column - 1))
+        caret = " " * (exc.column - 1) + "^" * exc.length
+        text = exc.text if "\n" not in exc.text else exc.text.replace("\n", " ")
+        return self.error(key, f"{what}: {exc.reason}\n    {text}\n    {caret}", offset=offset)
+
+    # ------------------------------------------------------------------ driver
+    def build(self):
+        from .model import Mission
+
+        raw = self.doc.data
+        self._read_parameters(raw)
+        try:
+            data = S.check(raw, S.MISSION, "", self.number)
+        except S.SchemaViolation as v:
+            raise self.error(v.key, v.message, hint=v.hint, at_key=v.at_key) from None
+        system = self._system(data["system"])
+        self.names = tuple(system.state_names)
+        self.n = len(self.names)
+        x0 = self._vector(data["initial_state"], "initial_state")
+        trajectories = {k: self._trajectory(k, v) for k, v in data["trajectories"].items()}
+        regions = {k: self._region(k, v) for k, v in data["regions"].items()}
+        predicates = {k: self._predicate(k, v, trajectories, regions) for k, v in data["predicates"].items()}
+        spec = self._specification(data["specification"], predicates)
+        controller = self._controller(data["controller"])
+        simulation = self._simulation(data["simulation"])
+        name = data["name"] or self.default_name
+        kwargs = {}
+        if "description" in getattr(Mission, "__dataclass_fields__", {}):
+            kwargs["description"] = data["description"]
+        try:
+            return Mission(name=name, system=system, initial_state=x0, trajectories=trajectories,
+                           regions=regions, predicates=predicates, specification=spec,
+                           controller=controller, simulation=simulation, path=self.doc.path,
+                           locations=dict(self.doc.locations), **kwargs)
+        except (LtlplanError, ValueError, TypeError) as exc:  # pragma: no cover - defensive
+            raise self.error("", f"invalid mission: {exc}") from None
+
+    def _read_parameters(self, raw: dict) -> None:
+        """``system.parameters`` first: every other number may use them."""
+        from ..systems.expr import check_name
+
+        system = raw.get("system")
+        if not isinstance(system, dict) or "parameters" not in system:
+            return
+        params = system["parameters"]
+        if not isinstance(params, dict):
+            return  # the schema check reports it
+        for k, v in params.items():
+            key = f"system.parameters.{k}"
+            try:
+                check_name(k, "parameter name")
+            except ExpressionError as exc:
+                raise self.error(key, exc.reason, at_key=True) from None
+            if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+                raise self.error(key, "expected a number")
+            self.params[k] = float(v) if not isinstance(v, str) else self.number(v, key)
+
+    # ------------------------------------------------------------------ system
+    def _system(self, spec: dict):
+        if "f" in spec:
+            return self._expression_system(spec)
+        if "model" in spec:
+            return self._model_system(spec)
+        return self._entry_point_system(spec)
+
+    def _names(self, names: list[str], key: str, what: str) -> tuple[str, ...]:
+        from ..systems.expr import check_name
+
+        seen: dict[str, int] = {}
+        for i, s in enumerate(names):
+            k = child_path(key, i)
+            try:
+                check_name(s, what)
+            except ExpressionError as exc:
+                raise self.error(k, exc.reason) from None
+            if s in seen:
+                raise self.error(k, f"duplicate {what} `{s}` (also entry {seen[s]})")
+            if s in self.params:
+                raise self.error(k, f"{what} `{s}` is also the name of a parameter")
+            seen[s] = i
+        return tuple(names)
+
+    def _parse_entries(self, entries: list, names: tuple[str, ...], key: str):
+        return [self._parse_one(e, names, child_path(key, i)) for i, e in enumerate(entries)]
+
+    def _expression_system(self, spec: dict):
+        from ..systems.dynamics import ControlAffine
+        from ..systems.expr import compile_array
+
+        states = self._names(spec["states"], "system.states", "state name")
+        inputs = self._names(spec["inputs"], "system.inputs", "input name")
+        clash = set(states) & set(inputs)
+        if clash:
+            raise self.error("system.inputs", f"input name `{sorted(clash)[0]}` is also a state name")
+        n, m = len(states), len(inputs)
+        f_entries = spec["f"]
+        if len(f_entries) != n:
+            raise self.error("system.f", f"f has {len(f_entries)} entries but there are {n} states "
+                                         f"({', '.join(states)})")
+        g = spec["g"]
+        if g and not isinstance(g[0], list):  # flat list: one input
+            if m != 1:
+                raise self.error("system.g", f"g is a flat list, which is only allowed for one input; "
+                                             f"with {m} inputs write {n} rows of {m} entries")
+            rows = [[e] for e in g]
+            row_keys = [child_path("system.g", i) for i in range(len(g))]
+            flat_keys = row_keys
+        else:
+            rows = g
+            flat_keys = [child_path(child_path("system.g", i), j) for i, r in enumerate(g) for j in range(len(r))]
+        if len(rows) != n:
+            raise self.error("system.g", f"g has {len(rows)} rows but there are {n} states; "
+                                         f"write {n} rows of {m} entries (one per input)")
+        for i, r in enumerate(rows):
+            if len(r) != m:
+                raise self.error(child_path("system.g", i),
+                                 f"row {i} of g has {len(r)} entries but there are {m} inputs "
+                                 f"({', '.join(inputs)})")
+        f_nodes = self._parse_entries(f_entries, states, "system.f")
+        g_nodes = []
+        for k, e in zip(flat_keys, [e for r in rows for e in r]):
+            g_nodes.append(self._parse_one(e, states, k))
+        f = compile_array(f_nodes, (n,), states)
+        gc = compile_array(g_nodes, (n, m), states)
+        try:
+            return ControlAffine(f, gc, states, inputs, jac_f=f.jacobian(), jac_g=gc.jacobian(),
+                                 name=spec.get("name") or "plant")
+        except (LtlplanError, ValueError, TypeError, ArithmeticError) as exc:
+            raise self.error("system", f"invalid plant: {exc}") from None
+
+    def _parse_one(self, e, names, key):
+        from ..systems.expr import Num, parse_expression
+
+        if isinstance(e, str):
+            try:
+                return parse_expression(e, names, self.params)
+            except ExpressionError as exc:
+                raise self._expr_error(key, exc) from None
+        return Num(float(e))
+
+    def _model_system(self, spec: dict):
+        from ..systems import models
+
+        name = spec["model"]
+        available = models.available_models()
+        if name not in available:
+            raise self.error("system.model", f"unknown model `{name}`; built-in models: {', '.join(available)}",
+                             hint=_closest(name, available))
+        params = spec["params"]
+        factory = getattr(models, "_MODELS", {}).get(name)
+        if factory is not None:
+            try:
+                sig = inspect.signature(factory)
+                accepts = {p.name for p in sig.parameters.values()
+                           if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)}
+                var_kw = any(p.kind is p.VAR_KEYWORD for p in sig.parameters.values())
+            except (TypeError, ValueError):  # pragma: no cover
+                accepts, var_kw = set(), True
+            if not var_kw:
+                for k in params:
+                    if k not in accepts:
+                        valid = ", ".join(sorted(accepts)) or "none"
+                        raise self.error(f"system.params.{k}", f"model `{name}` has no parameter `{k}`",
+                                         hint=_closest(k, accepts) or f"its parameters: {valid}", at_key=True)
+        try:
+            system = models.get_model(name, **params)
+        except (LtlplanError, ValueError, TypeError, ArithmeticError) as exc:
+            raise self.error(self._param_key("system.params", params, str(exc)),
+                             f"model `{name}`: {exc}") from None
+        self._check_names_of(system, "system.model")
+        return system
+
+    def _check_names_of(self, system, key: str) -> None:
+        from ..systems.expr import check_name
+
+        for s in tuple(system.state_names) + tuple(system.input_names):
+            try:
+                check_name(s, "state name")
+            except ExpressionError as exc:  # pragma: no cover - built-in models use plain names
+                raise self.error(key, exc.reason) from None
+            if s in self.params:
+                raise self.error(f"system.parameters.{s}", f"parameter `{s}` has the name of a state or input",
+                                 at_key=True)
+
+    def _entry_point_system(self, spec: dict):
+        if spec["allow_python"] is not True:
+            raise self.error("system.allow_python",
+                             "entry_point runs Python code named in the mission file; "
+                             "set `allow_python: true` to allow it")
+        target = spec["entry_point"]
+        module_name, _, func_name = target.partition(":")
+        try:
+            module = importlib.import_module(module_name)
+        except Exception as exc:
+            raise self.error("system.entry_point", f"cannot import module `{module_name}`: "
+                                                   f"{type(exc).__name__}: {exc}") from None
+        fn = getattr(module, func_name, None)
+        if not callable(fn):
+            raise self.error("system.entry_point", f"module `{module_name}` has no function `{func_name}`")
+        try:
+            system = fn(**spec["params"])
+        except Exception as exc:
+            raise self.error("system.entry_point", f"`{target}` failed: {type(exc).__name__}: {exc}") from None
+        if not all(hasattr(system, a) for a in ("f", "g", "state_names", "input_names")):
+            raise self.error("system.entry_point",
+                             f"`{target}` returned {type(system).__name__}, not a ControlAffine")
+        self._check_names_of(system, "system.entry_point")
+        return system
+
+    # ------------------------------------------------------------------ vectors
+    def _vector(self, value, key: str, *, names: tuple[str, ...] | None = None) -> np.ndarray:
+        names = names or self.names
+        if isinstance(value, dict):
+            for k in value:
+                if k not in names:
+                    raise self.error(child_path(key, k), f"unknown state `{k}`",
+                                     hint=_closest(k, names) or f"states: {', '.join(names)}", at_key=True)
+            missing = [s for s in names if s not in value]
+            if missing:
+                raise self.error(key, f"missing value for state{'s' if len(missing) > 1 else ''} "
+                                      f"{', '.join(missing)} (all {len(names)} states are needed)")
+            return np.array([value[s] for s in names], dtype=float)
+        if len(value) != len(names):
+            raise self.error(key, f"expected {len(names)} values (one per state: {', '.join(names)}), "
+                                  f"found {len(value)}")
+        return np.array(value, dtype=float)
+
+    def _state_indices(self, names: list[str], key: str) -> tuple[int, ...]:
+        out = []
+        for i, s in enumerate(names):
+            if s not in self.names:
+                raise self.error(child_path(key, i), f"unknown state `{s}`",
+                                 hint=_closest(s, self.names) or f"states: {', '.join(self.names)}")
+            if self.names.index(s) in out:
+                raise self.error(child_path(key, i), f"state `{s}` is listed twice")
+            out.append(self.names.index(s))
+        return tuple(out)
+
+    def _matrix(self, rows: list[list[float]], key: str, shape: tuple[int | None, int | None],
+                what: str) -> np.ndarray:
+        r, c = shape
+        if r is not None and len(rows) != r:
+            raise self.error(key, f"{what} must have {r} rows, found {len(rows)} "
+                                  f"(expected shape {r} x {c})")
+        for i, row in enumerate(rows):
+            if c is not None and len(row) != c or len(row) != len(rows[0]):
+                want = c if c is not None else len(rows[0])
+                raise self.error(child_path(key, i), f"row {i} of {what} has {len(row)} entries, "
+                                                     f"expected {want}")
+        return np.array(rows, dtype=float)
+
+    # ------------------------------------------------------------------ trajectories
+    def _trajectory(self, name: str, spec: dict):
+        from ..systems.dynamics import Reference
+
+        key = f"trajectories.{name}"
+        kind = spec["type"]
+        n = self.n
+        try:
+            if kind == "constant":
+                point = self._vector(spec["point"], f"{key}.point")
+                return Reference.constant(point, name=name)
+            if kind == "linear":
+                H = self._matrix(spec["H"], f"{key}.H", (n, n), "H")
+                z0 = self._vector(spec["z0"], f"{key}.z0")
+                return Reference.linear(H, z0, spec["t0"], name=name)
+            if kind == "expression":
+                return self._expression_trajectory(name, spec)
+            return self._circle(name, spec)
+        except (ControllerError, ValueError, TypeError, ArithmeticError) as exc:
+            if isinstance(exc, MissionError):
+                raise
+            raise self.error(key, f"invalid trajectory: {exc}") from None
+
+    def _expression_trajectory(self, name: str, spec: dict):
+        from ..systems.dynamics import Reference
+        from ..systems.expr import compile_array
+
+        key = f"trajectories.{name}"
+        h = spec["h"]
+        if len(h) != self.n:
+            raise self.error(f"{key}.h", f"h has {len(h)} entries but z has the state dimension {self.n} "
+                                         f"({', '.join(self.names)})")
+        nodes = self._parse_entries(h, self.names, f"{key}.h")
+        hc = compile_array(nodes, (self.n,), self.names)
+        z0 = self._vector(spec["z0"], f"{key}.z0")
+        return Reference(hc, z0, spec["t0"], name=name, jac_h=hc.jacobian())
+
+    def _circle(self, name: str, spec: dict):
+        from ..systems.dynamics import Reference
+
+        key = f"trajectories.{name}"
+        n = self.n
+        if n < 2:
+            raise self.error(key, "a circle needs at least two states")
+        pos = self._state_indices(spec["states"], f"{key}.states") if spec["states"] is not None else (0, 1)
+        if spec["velocities"] is None:
+            vel: tuple[int, ...] = ()
+            cand = ["v" + self.names[i][1:] for i in pos if self.names[i].startswith("p")]
+            if len(cand) == 2 and all(c in self.names for c in cand):
+                vel = tuple(self.names.index(c) for c in cand)
+        else:
+            vel = self._state_indices(spec["velocities"], f"{key}.velocities")
+            if len(vel) not in (0, 2):
+                raise self.error(f"{key}.velocities", "give two velocity states, or [] for none")
+        if set(vel) & set(pos):
+            raise self.error(f"{key}.velocities", "a state cannot be both a position and a velocity")
+        rest = np.zeros(n)
+        for s, v in spec["rest"].items():
+            if s not in self.names:
+                raise self.error(f"{key}.rest.{s}", f"unknown state `{s}`", hint=_closest(s, self.names),
+                                 at_key=True)
+            i = self.names.index(s)
+            if i in pos or i in vel:
+                raise self.error(f"{key}.rest.{s}", f"`{s}` is moved by the circle; `rest` is for the other states",
+                                 at_key=True)
+            rest[i] = v
+        (ca, cb), r, w, ph = spec["center"], spec["radius"], spec["omega"], spec["phase"]
+        a, b = pos
+        H = np.zeros((n, n))
+        c0 = np.zeros(n)
+        z0 = rest.copy()
+        z0[a] = ca + r * math.cos(ph)
+        z0[b] = cb + r * math.sin(ph)
+        if vel:
+            va, vb = vel
+            z0[va] = -r * w * math.sin(ph)
+            z0[vb] = r * w * math.cos(ph)
+            H[a, va] = H[b, vb] = 1.0
+            H[va, a] = H[vb, b] = -w * w
+            c0[va], c0[vb] = w * w * ca, w * w * cb
+        else:
+            H[a, b], H[b, a] = -w, w
+            c0[a], c0[b] = w * cb, -w * ca
+        if not np.any(c0):
+            return Reference.linear(H, z0, 0.0, name=name)
+        Hc, cc = H.copy(), c0.copy()
+
+        def h(z, Hc=Hc, cc=cc):
+            return np.asarray(z) @ Hc.T + cc
+
+        return Reference(h, z0, 0.0, name=name, jac_h=lambda z, Hc=Hc: Hc)
+
+    # ------------------------------------------------------------------ regions
+    def _region(self, name: str, spec: dict):
+        from ..systems.polytope import Polytope
+
+        key = f"regions.{name}"
+        n = self.n
+        if spec["type"] == "box":
+            rows, lo, hi, labels = [], [], [], []
+            for s, (l, u) in spec["bounds"].items():
+                k = f"{key}.bounds.{s}"
+                if s not in self.names:
+                    raise self.error(k, f"unknown state `{s}`",
+                                     hint=_closest(s, self.names) or f"states: {', '.join(self.names)}", at_key=True)
+                if not l < u:
+                    raise self.error(k, f"empty interior: lower bound {l:g} is not below upper bound {u:g}")
+                a = np.zeros(n)
+                a[self.names.index(s)] = 1.0
+                rows.append(a)
+                lo.append(l)
+                hi.append(u)
+                labels.append(f"{name}.{s}")
+            if not rows:
+                raise self.error(f"{key}.bounds", "a box needs bounds for at least one state")
+            A = np.array(rows)
+        else:
+            cols = (self._state_indices(spec["states"], f"{key}.states") if spec["states"] is not None
+                    else tuple(range(n)))
+            Araw = self._matrix(spec["A"], f"{key}.A", (None, len(cols)), "A")
+            if Araw.shape[1] != len(cols):
+                raise self.error(f"{key}.A", f"A has {Araw.shape[1]} columns, expected {len(cols)} "
+                                             f"({'one per state' if spec['states'] is None else 'one per listed state'})")
+            k_rows = Araw.shape[0]
+            A = np.zeros((k_rows, n))
+            A[:, list(cols)] = Araw
+            lo, hi = spec["lower"], spec["upper"]
+            for bname, b in (("lower", lo), ("upper", hi)):
+                if len(b) != k_rows:
+                    raise self.error(f"{key}.{bname}", f"{bname} has {len(b)} entries but A has {k_rows} rows")
+            labels = [f"{name} row {i}" for i in range(k_rows)]
+            norms = np.linalg.norm(Araw, axis=1)
+            for i in range(k_rows):
+                if norms[i] == 0.0:
+                    raise self.error(child_path(f"{key}.A", i), f"row {i} of A is zero")
+                if not lo[i] < hi[i]:
+                    raise self.error(child_path(f"{key}.lower", i),
+                                     f"empty interior: row {i} has lower bound {lo[i]:g} not below upper bound {hi[i]:g}")
+            unit = Araw / norms[:, None]
+            for i in range(k_rows):
+                for j in range(i):
+                    if abs(abs(float(unit[i] @ unit[j])) - 1.0) < 1e-12:
+                        raise self.error(child_path(f"{key}.A", i),
+                                         f"row {i} of A is parallel to row {j}: the barrier needs "
+                                         "linearly independent constraints per direction",
+                                         hint="merge the two rows into one with the tighter bounds")
+        try:
+            return Polytope(A, lo, hi, names=labels)
+        except ControllerError as exc:
+            msg = str(exc)
+            if "interior" in msg:
+                msg = f"empty interior: {msg}"
+            raise self.error(key, msg) from None
+
+    # ------------------------------------------------------------------ predicates
+    def _predicate(self, name: str, spec: dict, trajectories: dict, regions: dict):
+        from ..planning.predicates import InsidePredicate, TrackPredicate
+
+        key = f"predicates.{name}"
+        if not _PREDICATE_NAME.match(name) or name in _LTL_WORDS:
+            raise self.error(key, f"`{name}` cannot be a predicate name: formula atoms start with a "
+                                  "lower-case letter and are not true, false or xor", at_key=True)
+        if "track" in spec:
+            traj = spec["track"]
+            if traj not in trajectories:
+                known = ", ".join(trajectories) or "none defined"
+                raise self.error(f"{key}.track", f"undefined trajectory `{traj}`",
+                                 hint=_closest(traj, trajectories) or f"trajectories: {known}")
+            states = (self._state_indices(spec["states"], f"{key}.states") if spec["states"] is not None
+                      else tuple(range(self.n)))
+            return TrackPredicate(name, trajectory=traj, epsilon=float(spec["epsilon"]), states=states)
+        region = spec["inside"]
+        if region not in regions:
+            known = ", ".join(regions) or "none defined"
+            raise self.error(f"{key}.inside", f"undefined region `{region}`",
+                             hint=_closest(region, regions) or f"regions: {known}")
+        return InsidePredicate(name, region=region)
+
+    # ------------------------------------------------------------------ specification
+    def _formula(self, text: str, key: str, predicates: dict, part: str):
+        from ..logic.parser import parse
+        from ..logic.syntax import Atom, iter_subformulas
+
+        try:
+            f = parse(text)
+        except LTLSyntaxError as exc:
+            offset = _offset(text, exc.line, exc.column)
+            raise self.error(key, f"formula syntax error: {exc.reason}\n    {_one_line(text)}\n    "
+                                  f"{' ' * offset}{'^' * max(1, getattr(exc, 'length', 1))}",
+                             hint=exc.hint, offset=offset) from None
+        for sub in iter_subformulas(f):
+            if isinstance(sub, Atom) and sub.name not in predicates:
+                offset = sub.span.start if sub.span is not None else None
+                raise self.error(key, f"`{sub.name}` in the {part} formula is not a predicate",
+                                 hint=_closest(sub.name, predicates) or f"predicates: {', '.join(predicates)}",
+                                 offset=offset)
+        return f
+
+    def _specification(self, spec: dict, predicates: dict):
+        from ..logic.classes import require_cosafe, require_safe
+        from .model import Specification
+
+        def classify(f, text, key, require):
+            try:
+                require(f)
+            except FormulaClassError as exc:
+                offset = None
+                if exc.column is not None:
+                    offset = _offset(text, exc.line or 1, exc.column)
+                raise self.error(key, str(exc), offset=offset) from None
+
+        cosafe_text = spec["cosafe"]
+        cosafe = self._formula(cosafe_text, "specification.cosafe", predicates, "co-safe")
+        classify(cosafe, cosafe_text, "specification.cosafe", require_cosafe)
+        safe_text = spec["safe"]
+        safe = None
+        if safe_text is not None:
+            safe = self._formula(safe_text, "specification.safe", predicates, "safe")
+            classify(safe, safe_text, "specification.safe", require_safe)
+        if spec["exclusive"] is None:
+            tracks = [k for k, p in predicates.items() if p.kind == "track"]
+            exclusive = (frozenset(tracks),) if len(tracks) >= 2 else ()
+        else:
+            groups = []
+            for i, group in enumerate(spec["exclusive"]):
+                gk = child_path("specification.exclusive", i)
+                for j, p in enumerate(group):
+                    if p not in predicates:
+                        raise self.error(child_path(gk, j), f"`{p}` is not a predicate",
+                                         hint=_closest(p, predicates))
+                if len(set(group)) != len(group):
+                    raise self.error(gk, "a predicate is listed twice in this group")
+                groups.append(frozenset(group))
+            exclusive = tuple(groups)
+        constraints = []
+        for i, text in enumerate(spec["constraints"]):
+            ck = child_path("specification.constraints", i)
+            f = self._formula(text, ck, predicates, "constraint")
+            from ..logic.syntax import TEMPORAL, iter_subformulas
+
+            for sub in iter_subformulas(f):
+                if isinstance(sub, TEMPORAL):
+                    offset = sub.span.start if sub.span is not None else None
+                    raise self.error(ck, f"constraints are propositional: `{sub.symbol}` is a temporal operator",
+                                     offset=offset)
+            constraints.append(f)
+        return Specification(cosafe=cosafe, safe=safe, cosafe_text=cosafe_text, safe_text=safe_text,
+                             exclusive=exclusive, constraints=tuple(constraints))
+
+    # ------------------------------------------------------------------ controller, simulation
+    def _param_key(self, base: str, params: dict, message: str) -> str:
+        for k in params:
+            if re.search(rf"(?<![\w.]){re.escape(k)}(?![\w])", message):
+                return f"{base}.{k}"
+        return base
+
+    def _controller(self, spec: dict):
+        from .model import ControllerSpec
+
+        name, params = spec["name"], dict(spec["params"])
+        try:
+            from ..control import available, get
+        except ImportError:  # pragma: no cover - the control stage not installed
+            return ControllerSpec(name=name, params=MappingProxyType(_freeze(params)))
+        try:
+            cls = get(name)
+        except (LtlplanError, KeyError, ValueError) as exc:
+            names = list(available())
+            if name == S.DEFAULT_CONTROLLER and name not in names:
+                # the default controller's module is not installed (yet): keep the parameters
+                # unvalidated; they are checked when the controller is built
+                warnings.warn(f"controller `{name}` is not available; its parameters are not checked",
+                              RuntimeWarning, stacklevel=2)
+                return ControllerSpec(name=name, params=MappingProxyType(_freeze(params)))
+            raise self.error("controller.name", f"unknown controller `{name}`; available: {', '.join(names)}",
+                             hint=_closest(name, names)) from None
+        try:
+            sig = inspect.signature(cls)
+            accepts = [p.name for p in sig.parameters.values() if p.kind is p.KEYWORD_ONLY]
+        except (TypeError, ValueError):  # pragma: no cover
+            accepts = list(params)
+        for k in params:
+            if k not in accepts:
+                raise self.error(f"controller.params.{k}", f"controller `{name}` has no parameter `{k}`",
+                                 hint=_closest(k, accepts) or f"its parameters: {', '.join(accepts)}",
+                                 at_key=True)
+        frozen = _freeze(params)
+        try:
+            instance = cls(**frozen)
+            check = getattr(instance, "check_params", None)
+            if callable(check):
+                check()
+        except (LtlplanError, ValueError, TypeError, ArithmeticError) as exc:
+            pname = getattr(exc, "param", None) or getattr(exc, "parameter", None)
+            key = f"controller.params.{pname}" if pname in params else self._param_key("controller.params",
+                                                                                       params, str(exc))
+            raise self.error(key, f"controller `{name}`: {exc}") from None
+        return ControllerSpec(name=name, params=MappingProxyType(frozen))
+
+    def _simulation(self, spec: dict):
+        from .model import SimulationSpec
+
+        values = dict(spec)
+        if values["seed"] is not None:
+            values["seed"] = int(values["seed"])
+        if values["total_time"] < values["stage_time"]:
+            pass  # allowed: a single stage is cut at total_time
+        return SimulationSpec(**values)
+
+
+def _freeze(params: dict) -> dict:
+    """Controller/model parameters: nested numeric lists become read-only numpy arrays."""
+    out = {}
+    for k, v in params.items():
+        if isinstance(v, list):
+            try:
+                arr = np.array(v, dtype=float)
+            except (TypeError, ValueError):
+                out[k] = tuple(v)
+                continue
+            arr.setflags(write=False)
+            out[k] = arr
+        else:
+            out[k] = v
+    return out
+
+
+def _offset(text: str, line: int, column: int) -> int:
+    lines = text.split("\n")
+    line = max(1, min(line, len(lines)))
+    return sum(len(s) + 1 for s in lines[: line - 1]) + max(0, column - 1)
+
+
+def _one_line(text: str) -> str:
+    return text.replace("\n", " ")
