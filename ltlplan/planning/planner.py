@@ -21,7 +21,8 @@
 5. **Search.**  Dijkstra (networkx) to a virtual sink joined to every node whose ``q`` accepts
    and whose product state has a *hold letter* (a letter that keeps ``q`` accepting and ``s``
    unchanged, so the run can go on forever).  Ties are broken deterministically by (weight,
-   number of stages, sorted node/letter keys).
+   number of stages, then edge by edge the letter's key (fewer true predicates, then sorted
+   names), then the target's automaton states).
 6. **Stages.**  Every edge of the path that changes ``q`` ends a :class:`Stage`; edges that
    keep ``q`` (the safety automaton moves, or a letter change without a new goal) belong to the
    stage they are in.  Each stage gets its reference, safety polytope and monitored predicates,
@@ -654,15 +655,16 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             e = G.edges[u, v]
             if v in hops and abs(e["weight"] + dist[v] - dist[u]) <= tol(dist[u]):
                 stg = 1 if e["kind"] == "stage" else 0
-                cands.append(((stg + hops[v], v == _SINK and 1 or 0,
-                               _skey(v[0]) if v != _SINK else (), _skey(v[1]) if v != _SINK else (),
-                               _ctx_key(v[2]) if v != _SINK else (),
-                               letter_key(e["letter"]) if e["letter"] is not None else ()), v))
+                if v == _SINK:
+                    key = (stg + hops[v], ())
+                else:
+                    key = (stg + hops[v], letter_key(e["letter"]), _skey(v[0]), _skey(v[1]),
+                           _ctx_key(v[2]))
+                cands.append((key, v))
         cands.sort(key=lambda c: c[0])
         v = cands[0][1]
         walk.append((u, v, G.edges[u, v]))
         u = v
-    # prefer stopping as soon as the sink is reachable at the same cost: handled by hops ordering
 
     # -- 6. stages --------------------------------------------------------------------
     stages: list[Stage] = []
@@ -773,18 +775,29 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
                 hint="the reference must stay strictly inside the safety set over "
                      f"simulation.horizon = {sim.horizon:g} s")
 
-    # -- 8. the first letter of the run --------------------------------------------------
-    if first is not None:
+    # -- 8. the first letter of the run (a replan starts from states that have read it) ----
+    if start is None and first is not None:
         q1 = stepC(q_init, first)
+        here = _where(mission, "initial_state") if x0 is None else {"path": mission.path}
+        true_now = format_letter(first)
         if stepS is not None and stepS(s_init, first) in bad:
-            warnings.append(f"the letter {format_letter(first)} at t0 = {t0:g} already violates "
-                            f"the safe formula {spec.safe_text}")
-        elif q1 != q_init:
-            planned = stages and stages[0].target == q1
-            warnings.append(f"the letter {format_letter(first)} at t0 = {t0:g} already moves the "
-                            f"co-safe automaton {q_init} -> {q1}"
+            raise MissionError(
+                f"the initial state {x_start.tolist()} already violates the safe formula "
+                f"{spec.safe_text}: the letter at t0 = {t0:g} is {true_now}", **here,
+                hint="move the initial state (or the regions) so that the safe formula holds at t0")
+        if q1 not in live:
+            raise MissionError(
+                f"the initial state {x_start.tolist()} already makes the co-safe formula "
+                f"{spec.cosafe_text} unsatisfiable: the letter at t0 = {t0:g} is {true_now}, which "
+                f"leads the co-safe automaton from {q_init} to its rejecting sink {q1}", **here,
+                hint="move the initial state, or the trajectories/regions of the predicates true "
+                     "in that letter, so that the run does not start inside them")
+        if q1 != q_init:
+            planned = bool(stages) and stages[0].target == q1
+            warnings.append(f"the letter {true_now} at t0 = {t0:g} already moves the co-safe "
+                            f"automaton {q_init} -> {q1}"
                             + (": stage 1 is complete at once" if planned else
-                               ": not the planned edge, replan from the state reached"))
+                               ": not the planned edge, the run replans from the state reached"))
 
     cost = float(sum(e["weight"] for _, _, e in walk))
     return Plan(mission=mission, cosafe=C, safe=S, stages=tuple(stages), path=tuple(path),

@@ -228,3 +228,14 @@ def test_regulation_to_the_origin():
     assert (st.goal, st.trajectory, st.inside, st.avoid) == ("p1", "origin", ("p3",), ())
     assert st.weight == pytest.approx(0.01 + np.sqrt(2) - 0.1)
     assert p.hold_letter == frozenset({"p1", "p3"})
+
+
+def test_initial_letter_that_kills_the_cosafe_part():
+    # x0 = (1, -1) is within eps of z2 = (1.2, -1): p2 before p1 violates !p2 U p1 at t0
+    m = paper_mission(z2=(1.2, -1.0), locations={"initial_state": (4, 16)})
+    with pytest.raises(MissionError, match="rejecting sink") as err:
+        ltlplan.plan(m)
+    assert err.value.key == "initial_state" and err.value.line == 4
+    # a replan starts from automaton states that have already read the letter: no such check
+    p = ltlplan.plan(m, start=(0, 0))
+    assert [s.goal for s in p.stages] == ["p1", "p2"]
