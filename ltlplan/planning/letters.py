@@ -120,8 +120,8 @@ def default_exclusive(predicates) -> tuple[frozenset[str], ...]:
     >>> from ltlplan.planning.predicates import TrackPredicate, InsidePredicate
     >>> preds = {"p1": TrackPredicate("p1", "z1", 0.1, (0,)),
     ...          "p2": TrackPredicate("p2", "z2", 0.1, (0,)), "p3": InsidePredicate("p3", "box")}
-    >>> default_exclusive(preds)
-    (frozenset({'p1', 'p2'}),)
+    >>> [sorted(g) for g in default_exclusive(preds)]
+    [['p1', 'p2']]
     """
     track = frozenset(name for name, p in predicates.items() if p.kind == "track")
     return (track,) if len(track) >= 2 else ()
