@@ -440,6 +440,8 @@ def apply_overrides(mission, overrides: Mapping[str, Any] | None = None, *, seed
     flat = _flatten(dict(overrides or {}))
     if seed is not None:
         flat["simulation.seed"] = int(seed)
+        if "seed" in mission.controller.params:  # an explicit --seed wins over the file's
+            flat["controller.params.seed"] = int(seed)
     if not flat:
         return mission
     sim_fields = {f.name for f in dataclasses.fields(mission.simulation)}
@@ -656,14 +658,15 @@ class _Runner:
     def make_plan(self, *, first: bool, reason: str = "", expected=None):
         kw: dict[str, Any] = {}
         if not first:
-            kw = {"start": (self.q, self.qs), "x0": self.x.copy(), "t0": self.t}
+            kw = {"start": (self.q, self.qs), "x0": self.x.copy(), "t0": self.t,
+                  "letter": self.letter}
         try:
             p = _plan(self.mission, **kw)
-        except NoAcceptingPathError as exc:
+        except LtlplanError as exc:
             if first:
                 raise
-            raise _Stop("no-plan", f"no accepting path from co-safe state {self.q} at "
-                                   f"t = {self.t:.3f} s ({reason}): {exc}") from exc
+            raise _Stop("no-plan", f"replanning from co-safe state {self.q} at t = {self.t:.3f} s "
+                                   f"failed ({reason}): {exc}") from exc
         for w in getattr(p, "warnings", ()) or ():
             if w not in self.warnings:
                 self.warnings.append(str(w))
@@ -868,6 +871,33 @@ def _dims_match(prev_seg: Segment | None, stage) -> bool:
     return ka == kb
 
 
+def _build_controller(mission):
+    """``mission.controller.build()`` with the simulation's settings filled in.
+
+    ``simulation.seed``, ``rtol``, ``atol`` and ``max_step`` are passed to a controller that takes
+    a parameter of that name, unless the mission's controller parameters set it already.
+    """
+    import inspect
+
+    from .control import get
+
+    spec, sim = mission.controller, mission.simulation
+    cls = get(spec.name)
+    try:
+        accepted = {p.name for p in inspect.signature(cls).parameters.values()
+                    if p.kind in (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)}
+    except (TypeError, ValueError):
+        accepted = set()
+    params = dict(spec.params)
+    for name in ("seed", "rtol", "atol", "max_step"):
+        value = getattr(sim, name, None)
+        if name in accepted and name not in params and value is not None:
+            params[name] = value
+    if params == dict(spec.params):
+        return spec.build()
+    return dataclasses.replace(spec, params=params).build()
+
+
 def _input_bound(ctrl) -> float | None:
     for name in ("input_bound", "lambda_", "lam", "u_max"):
         v = getattr(ctrl, name, None)
@@ -954,7 +984,7 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
     runner.cosafe, runner.safe = plan.cosafe, plan.safe
     runner.q = plan.cosafe.initial
     runner.qs = plan.safe.initial if plan.safe is not None else None
-    probe = mission.controller.build()
+    probe = _build_controller(mission)
     runner.input_bound = _input_bound(probe)
     try:
         # the first letter, at t0 (the plan starts before it is read)
@@ -988,7 +1018,7 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
                 raise _Stop("timeout", f"the mission's total time of {sim.total_time:g} s ran out "
                                        f"before stage {_stage_name(stage)}")
             duration = min(sim.stage_time, remaining)
-            ctrl = mission.controller.build()
+            ctrl = _build_controller(mission)
             warm = _warm_weights(last_seg.result, ctrl) if (
                 sim.warm_start and _dims_match(last_seg, stage)) else None
             seg = runner.run_segment(stage, "stage", duration, ctrl, learning=True, warm=warm)
@@ -1018,7 +1048,7 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
                 ctrl = last_ctrl
                 learning = False
                 if ctrl is None:
-                    ctrl, learning = mission.controller.build(), True
+                    ctrl, learning = _build_controller(mission), True
                 seg = runner.run_segment(hold_stage, "hold", float(sim.hold_time), ctrl,
                                          learning=learning, warm=None)
                 if seg.outcome == "violation":

@@ -217,7 +217,7 @@ def fake_planner(order_fn, cos, safe):
     """A planner that visits the targets in ``order_fn(start)`` order (list of (q, q2, goal))."""
     calls = []
 
-    def plan(mission, *, start=None, x0=None, t0=0.0):
+    def plan(mission, *, start=None, x0=None, t0=0.0, letter=None):
         calls.append({"start": start, "x0": None if x0 is None else np.array(x0), "t0": t0})
         q = cos.initial if start is None else start[0]
         qs = (safe.initial if safe is not None else None) if start is None else start[1]
@@ -247,6 +247,9 @@ def fake_env(monkeypatch):
         return c
 
     monkeypatch.setattr(model.ControllerSpec, "build", build)
+    import ltlplan.control.base as base
+
+    monkeypatch.setitem(base._REGISTRY, "fake-p", FakeController)
 
     def use(mission, cosafe, safe, order_fn):
         planner = fake_planner(order_fn, cosafe, safe)

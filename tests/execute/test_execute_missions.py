@@ -1,0 +1,74 @@
+"""Test missions run end to end through the CLI (real loader, planner, controller and monitor).
+
+The missions in tests/execute/missions/ are designed to exercise one behaviour each: a replan
+because the start already satisfies the predicate planned second, a time-out on an unreachable
+second target, and a reference that crosses a forbidden region.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ltlplan.cli import main
+from ltlplan.report import read_trace_csv
+
+HERE = Path(__file__).parent / "missions"
+
+
+def _run(name, tmp_path, *extra):
+    out = tmp_path / name
+    code = main(["run", str(HERE / f"{name}.yaml"), "--out", str(out), "--quiet", *extra])
+    rep = json.loads((out / "report.json").read_text())
+    return code, rep, out
+
+
+def test_replan_when_start_satisfies_second_predicate(tmp_path):
+    code, rep, out = _run("replan_start_satisfies_second", tmp_path, "--no-plots")
+    assert code == 0 and rep["satisfied"] is True and rep["complete"] is True
+    # the first plan went for p1 first; the first letter {p2, safe} took an unplanned edge
+    assert rep["plan"]["stages"][0]["goal"] == "p1"
+    assert len(rep["replans"]) == 1
+    r = rep["replans"][0]
+    assert r["t"] == 0.0 and r["from"]["cosafe"] != 0
+    assert [s["goal"] for s in r["stages"]] == ["p1"]
+    first = rep["automaton_run"][0]
+    assert first["kind"] == "initial" and "p2" in first["letter"]
+    assert first["cosafe"][1] == r["from"]["cosafe"]
+    # only p1 was learned for: one stage, then the hold
+    assert [s["phase"] for s in rep["stages"]] == ["stage", "hold"]
+    assert rep["stages"][0]["goal"] == "p1"
+
+
+def test_unreachable_second_target_times_out(tmp_path):
+    code, rep, out = _run("unreachable_second_target", tmp_path, "--no-plots")
+    assert code == 1
+    assert rep["satisfied"] is False and rep["complete"] is True and rep["reason"] == "timeout"
+    last = rep["stages"][-1]
+    assert last["goal"] == "p2" and last["outcome"] == "timeout"
+    assert last["duration"] == pytest.approx(1.5)
+    assert last["final_tracking_error"] > last["epsilon"]
+    assert "did not reach its goal within 1.5 s" in rep["verdict"]
+    assert rep["stages"][0]["outcome"] == "reached"
+
+
+def test_reference_crossing_avoid_set_is_a_violation(tmp_path):
+    code, rep, out = _run("reference_crosses_avoid", tmp_path)
+    assert code == 1 and rep["reason"] == "violation"
+    v = rep["violation"]
+    assert v["automaton"] == "safe" and v["became_true"] == ["obs"]
+    # the state where it happened is in the obstacle (closed box) and the letter says so
+    assert 0.2 <= v["x"][0] <= 0.8 and -0.3 <= v["x"][1] <= 0.3
+    assert "obs" in v["letter"]
+    assert "obs became true" in rep["verdict"]
+    # the trace ends at the violation; the run never left the box (barrier) before
+    tr = read_trace_csv(out / "trace.csv")
+    assert tr["t"][-1] == pytest.approx(v["t"])
+    assert np.all(np.abs(np.c_[tr["x_x1"], tr["x_x2"]]) < 30)
+    # before the violation time the state was outside the obstacle at every sample
+    inside = (tr["x_x1"] >= 0.2) & (tr["x_x1"] <= 0.8) & (np.abs(tr["x_x2"]) <= 0.3)
+    assert not inside[:-1].any() and inside[-1]
+    assert (out / "control.png").stat().st_size > 10_000
