@@ -505,9 +505,13 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
                                     and (stepS is None or stepS(s, a) not in bad))
         return stay_cache[key]
 
+    hold_cache: dict = {}
+
     def hold_letters(q, s) -> tuple:
-        return tuple(a for a in letters if stepC(q, a) in accepting
-                     and (stepS is None or stepS(s, a) == s))
+        if (q, s) not in hold_cache:
+            hold_cache[(q, s)] = tuple(a for a in letters if stepC(q, a) in accepting
+                                       and (stepS is None or stepS(s, a) == s))
+        return hold_cache[(q, s)]
 
     def fatal(q, s, name: str) -> bool:
         """Whether every producible letter with ``name`` true leads off every accepting path."""
@@ -531,7 +535,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             g = mission.predicates[tracks[0]]
             Z = samples[g.trajectory]
             cost = track_distance(g, P, Z)
-            others = [nm for nm in sorted(needed) if nm != g.name]
+            others = [nm for nm in sorted(needed) if nm != tracks[0]]
             if others:
                 # the run arrives near z(t): the others must hold within eps of it at that time
                 resid = np.zeros(T.size)
@@ -544,10 +548,10 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
                 if ok.any():
                     cost = np.where(ok, cost, np.inf)
                     i = int(np.argmin(cost))
-                    result = (float(cost[i]), i, g.name, ("at", g.name, i))
+                    result = (float(cost[i]), i, tracks[0], ("at", tracks[0], i))
             else:
                 i = int(np.argmin(cost))
-                result = (float(cost[i]), i, g.name, ("track", g.name))
+                result = (float(cost[i]), i, tracks[0], ("track", tracks[0]))
         elif insides:
             ctx2 = ("point", frozenset(insides), inside_stage)
             if position(ctx2) is not None:
@@ -668,6 +672,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
 
     # -- 6. stages --------------------------------------------------------------------
     stages: list[Stage] = []
+    free_bounds: dict[tuple, list[int]] = {}
     path = [(q_init, s_init)]
     stage_steps: list[frozenset] = []
     stage_weight = 0.0
@@ -711,9 +716,8 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             if not safe_set.is_full_rank:
                 full = safe_set.with_bounds_for_free_states(sim.free_state_bound,
                                                             state_names=mission.state_names)
-                added = [nm[len("free bound on "):] for nm in full.names[safe_set.k:]]
-                warnings.append(f"stage {len(stages) + 1}: added |x| <= {sim.free_state_bound:g} "
-                                f"for the states no region constrains ({', '.join(added)})")
+                added = tuple(nm[len("free bound on "):] for nm in full.names[safe_set.k:])
+                free_bounds.setdefault(added, []).append(len(stages) + 1)
                 safe_set = full
         try:
             stay_guard = C.guard(q, q)
@@ -727,6 +731,11 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             switch_time=float(T[e["switch"]])))
         stage_steps, stage_weight, stage_safe_states = [], 0.0, [s2]
 
+    for added, where in free_bounds.items():
+        which = "stage" + ("s " if len(where) > 1 else " ") + ", ".join(map(str, where))
+        warnings.append(f"{which}: added |x_i| <= {sim.free_state_bound:g} to the safety set for "
+                        f"the states no region constrains ({', '.join(added)}), so that its "
+                        "matrix has full column rank")
     qf, sf = path[-1]
     holds_ = hold_letters(qf, sf)
     try:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -203,7 +205,9 @@ def test_search_and_rescue():
         assert st.safe_set.is_full_rank and st.safe_set.k == 4
         assert list(st.safe_set.names[2:]) == ["free bound on vx", "free bound on vy"]
         np.testing.assert_array_equal(st.safe_set.upper[2:], [1e3, 1e3])
-    assert sum("added |x| <= 1000" in w for w in p.warnings) == 3
+    assert [w for w in p.warnings if "added |x_i|" in w] == [
+        "stages 1, 2, 3: added |x_i| <= 1000 to the safety set for the states no region "
+        "constrains (vx, vy), so that its matrix has full column rank"]
     # replan after the search: charge then base remain
     rest = ltlplan.plan(m, start=(p.stages[1].source, p.stages[1].safe_source),
                         x0=[4.0, 0.0, 0.0, 0.8], t0=10.0)
@@ -239,3 +243,41 @@ def test_initial_letter_that_kills_the_cosafe_part():
     # a replan starts from automaton states that have already read the letter: no such check
     p = ltlplan.plan(m, start=(0, 0))
     assert [s.goal for s in p.stages] == ["p1", "p2"]
+
+
+COSAFE = ["F p1 & F p2", "F(p1 & F p2)", "F(p2 & F p1)", "p3 U p1", "F p1 | F p2", "!p1 U p2",
+          "X F p1", "F(p1 & X p2)", "F p2 & (!p2 U p1)", "(F p1 & F p2) | F(p1 & p3)"]
+SAFE = [None, "G p3", "G(!p2 | p3)", "G(p1 -> X !p2)", "G(p2 -> X p2)"]
+
+
+NO_PATH: list = []
+
+
+@pytest.mark.parametrize("safe", SAFE)
+@pytest.mark.parametrize("cosafe", COSAFE)
+def test_planned_word_is_accepted_and_safe(cosafe, safe):
+    m = paper_mission(cosafe=cosafe, safe=safe, x0=(1.0, -1.0))
+    try:
+        p = ltlplan.plan(m)
+    except NoAcceptingPathError as exc:
+        # then no word over the allowed letters of length <= 4 is accepted and safe
+        good = ltlplan.translate(ltlplan.parse(cosafe))
+        bad = None if safe is None else ltlplan.translate(ltlplan.parse(safe), prefixes="bad")
+        for k in range(1, 5):
+            for w in itertools.product(exc.allowed_letters, repeat=k):
+                ok = good.accepts(w) and (bad is None or not any(bad.accepts(w[:i])
+                                                                  for i in range(1, k + 1)))
+                assert not ok, (cosafe, safe, w)
+        NO_PATH.append((cosafe, safe))
+        return
+    word = [a for st in p.stages for a in st.steps]
+    assert all(a in p.allowed_letters for a in word)
+    assert p.cosafe.accepts(word)
+    assert word == [] or p.cosafe.run(word[:-1]) not in p.cosafe.accepting
+    if p.safe is not None:
+        assert not any(p.safe.accepts(word[:i]) for i in range(1, len(word) + 1))
+        assert p.safe.step(p.safe.run(word), p.hold_letter) == p.safe.run(word)
+    if "X" in cosafe or (safe and "X" in safe):
+        assert all(a != b for a, b in zip(word, word[1:]))
+    assert [st.index for st in p.stages] == list(range(1, len(p.stages) + 1))
+    assert all(st.source != st.target for st in p.stages)
