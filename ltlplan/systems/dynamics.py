@@ -357,8 +357,7 @@ class Reference:
             if not np.any(self._H):
                 out = np.broadcast_to(self.z0, (ts.size, self.dim)).copy()
             else:
-                M = scipy.linalg.expm(self._H[None, :, :] * (ts - self.t0)[:, None, None])
-                out = M @ self.z0
+                out = self._sample_linear(ts - self.t0)
         else:
             out = np.empty((ts.size, self.dim))
             fw = ts >= self.t0
@@ -375,6 +374,26 @@ class Reference:
                     self._bwd = (self.t0 - span, self._solve(self.t0 - span))
                 out[~fw] = self._bwd[1](ts[~fw]).T
         return out[0] if scalar else out
+
+    def _sample_linear(self, dt: np.ndarray) -> np.ndarray:
+        """``expm(H dt) z0`` for many ``dt``: through the eigendecomposition of ``H`` when it is
+        well conditioned (checked against ``expm`` at the largest ``|dt|``), else one ``expm``
+        per time."""
+        if dt.size > 8:
+            if not hasattr(self, "_eig"):
+                w, V = np.linalg.eig(self._H)
+                ok = np.linalg.cond(V) < 1e6
+                self._eig = (w, V, np.linalg.solve(V, self.z0.astype(complex))) if ok else None
+            if self._eig is not None:
+                w, V, cz = self._eig
+                out = (np.exp(np.outer(dt, w)) * cz) @ V.T
+                j = int(np.argmax(np.abs(dt)))
+                ref = scipy.linalg.expm(self._H * dt[j]) @ self.z0
+                scale = max(1.0, float(np.abs(ref).max()))
+                if np.all(np.abs(out[j].real - ref) <= 1e-11 * scale) and \
+                        np.all(np.abs(out.imag) <= 1e-11 * max(1.0, float(np.abs(out.real).max()))):
+                    return out.real
+        return scipy.linalg.expm(self._H[None, :, :] * dt[:, None, None]) @ self.z0
 
     def __repr__(self) -> str:
         kind = "linear" if self.is_linear else "general"

@@ -19,6 +19,7 @@ array([1., 4.])
 
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import numpy as np
@@ -37,12 +38,20 @@ def _paper(**params: float) -> ControlAffine:
     if params:
         raise ControllerError(f"model 'paper' takes no parameters, got {sorted(params)}")
 
+    cos = math.cos
+
     def f(x: np.ndarray) -> np.ndarray:
+        if x.ndim == 1:  # fast path for the simulation loop
+            x1, x2 = float(x[0]), float(x[1])
+            c = cos(2.0 * x1) + 2.0
+            return np.array([-x1 + x2, -0.5 * x1 - 0.5 * x2 * (1.0 - c * c)])
         x1, x2 = x[..., 0], x[..., 1]
         c = np.cos(2.0 * x1) + 2.0
         return np.stack([-x1 + x2, -0.5 * x1 - 0.5 * x2 * (1.0 - c * c)], axis=-1)
 
     def g(x: np.ndarray) -> np.ndarray:
+        if x.ndim == 1:
+            return np.array([[0.0], [cos(2.0 * float(x[0])) + 2.0]])
         x1 = x[..., 0]
         c = np.cos(2.0 * x1) + 2.0
         return np.stack([np.zeros_like(c), c], axis=-1)[..., None]

@@ -1,0 +1,985 @@
+"""The paper's safe, intermittent actor-critic learner: ``BarrierActorCritic`` ("barrier-actor-critic").
+
+Conventions are those of ``controller-math.md`` (sections 2-5).  In short:
+
+* The plant is integrated in barrier coordinates ``s`` (so ``x`` stays inside the safe set
+  for every finite ``s``); the reference ``z`` is integrated with it (in ``x`` coordinates).
+  ``X = [e_s; z_s]``.
+* Cost ``int exp(-gamma (tau - t)) (e_s^T Q e_s + R(u)) dtau`` with
+  ``R(u) = 2 gamma1 lambda^2 sum_j (a_j tanh a_j - log cosh a_j)``, ``u_j = lambda tanh a_j``
+  (``input_bound = None``: ``R(u) = gamma1 u^T u``).
+* Critic ``V_hat = theta_c^T phi_c(X)``, normalised-gradient update on the Bellman residual
+  ``e_c = theta_c^T omega + e_s^T Q e_s + R(u_hat)``,
+  ``omega = dphi_c (F_aug + G_aug u_hat) - gamma phi_c`` -- evaluated with the actor output
+  ``u_hat``, not the applied input with exploration.  The model (``F_aug``, ``G_aug``) is
+  used inside ``omega`` (the paper's model-based form).
+* Actor (our choice of parametrisation, documented): the actor outputs the *unsaturated*
+  policy ``v_hat = Psi(X_hat) theta_u`` and the applied actor input is
+  ``u_hat = lambda tanh(v_hat / lambda)`` (``u_hat = v_hat`` for ``lambda = inf``), so that
+  ``|u_hat_j| < lambda`` always.  Its target at an event is the critic's unsaturated policy
+  ``v_c = -G_aug^T dphi_c^T theta_c / (2 gamma1)`` (then ``lambda tanh(v_c/lambda)`` is the
+  doc's ``u_c``), and the jump is the normalised LMS step
+  ``theta_u+ = theta_u - alpha_u Psi^T (Psi theta_u - v_c) / (1 + ||Psi||_2^2)``
+  (stable for ``alpha_u`` in (0, 2)).  ``actor_basis="critic"`` (default) uses
+  ``Psi = -G_aug^T dphi_c^T / (2 gamma1)`` (the Vamvoudakis-Lewis actor: it can represent
+  the critic's policy exactly, ``theta_u`` has the critic's size); ``"linear"`` uses
+  ``Psi = I_m (x) X^T`` (a linear state feedback; ``theta_u`` has ``m * 2k`` entries).
+* Sampling: ``"event"`` (the paper's triggering rule, located with the dense output and
+  Brent's method; needs a finite ``input_bound``), ``"continuous"`` (the policy is evaluated
+  continuously inside the solver and the actor jumps at every accepted solver step;
+  automatic when ``input_bound`` is None), ``"periodic"`` (every ``period`` seconds).
+  The trigger fires when ``||X_hat - X||^2 > max(thr, trigger_floor)`` with
+  ``thr = ((1/2 - beta^2) lambda_min(Q) ||e_s||^2 + R(u_hat)) / (L^2 lambda gamma1)``, and never
+  earlier than ``min_dwell`` after the previous event (events delayed by the dwell are
+  counted and reported in ``notes``).
+* Exploration (learning only): ``amplitude / N * sum_i sin(w_i (t - t0) + phase_ij)``
+  added to ``v_hat`` before the saturation (so the applied ``|u_j| < lambda``), switched
+  off at ``t0 + until``.
+* Integration: an adaptive Dormand-Prince 5(4) (:mod:`ltlplan.control.integrate`) on
+  ``(s, z, theta_c, J)``.  If some ``|s_i|`` reaches ``s_max`` the state is numerically on a
+  face: the run stops there with ``stop_reason = "wall"``.  Non-finite states or weights
+  raise :class:`~ltlplan.errors.ControllerDivergedError` with the time, last state and weights.
+
+Examples
+--------
+>>> import numpy as np
+>>> from ltlplan.control import TrackingProblem, get
+>>> from ltlplan.systems import Polytope, Reference, get_model
+>>> prob = TrackingProblem(get_model("paper"), Reference.linear([[0, .5], [-.5, 0]], [0, .5]),
+...                        Polytope.box([-30, -30], [30, 30]))
+>>> ctrl = get("barrier-actor-critic")(Q=800.0)
+>>> res = ctrl.learn(prob, np.array([1.0, -1.0]), 10.0)
+>>> res.stop_reason, bool(res.min_safety_margin > 0), bool(res.max_abs_u < ctrl.input_bound)
+('duration', True, True)
+>>> bool(res.n_events < res.n_steps)
+True
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import scipy.linalg
+from scipy.optimize import brentq
+
+from ..errors import ControllerDivergedError, ControllerError
+from .barrier import TransformedDynamics
+from .base import LearningResult, Monitor, ParamsMixin, TrackingProblem, register
+from .basis import Basis, QuadraticBasis
+from .integrate import DormandPrince
+
+__all__ = ["BarrierActorCritic", "Exploration", "saturation_cost", "lqr_warm_start"]
+
+_SAMPLING = ("event", "continuous", "periodic")
+
+
+# ---------------------------------------------------------------------- exploration
+@dataclass(frozen=True)
+class Exploration:
+    """Probing signal ``amplitude / N * sum_i sin(w_i (t - t0) + phase_ij)`` for input ``j``.
+
+    Parameters
+    ----------
+    amplitude : float
+        Peak bound of the signal (before saturation), ``>= 0``.
+    frequencies : tuple of float
+        ``w_i`` in rad/s (incommensurate by default).
+    until : float
+        Switch-off time, relative to the start of ``learn`` (``inf``: never).
+    seed : int
+        Seed of the phases.
+
+    Examples
+    --------
+    >>> e = Exploration(amplitude=2.0, until=5.0)
+    >>> sig = e.compile(1, t0=0.0)
+    >>> float(np.abs(sig(1.3)).max()) <= 2.0, float(np.abs(sig(6.0)).max())
+    (True, 0.0)
+    """
+
+    amplitude: float = 1.0
+    frequencies: tuple[float, ...] = (1.0, 2.3, 3.7, 5.3, 7.9, 11.3)
+    until: float = math.inf
+    seed: int = 0
+
+    @classmethod
+    def from_spec(cls, spec: Any) -> "Exploration | None":
+        """``None``/``False`` -> no exploration; a dict or an ``Exploration`` -> one."""
+        if spec is None or spec is False:
+            return None
+        if isinstance(spec, Exploration):
+            return spec
+        if isinstance(spec, Mapping):
+            unknown = set(spec) - {"amplitude", "frequencies", "until", "seed"}
+            if unknown:
+                raise ControllerError(f"exploration: unknown keys {sorted(unknown)}; "
+                                      "valid: amplitude, frequencies, until, seed")
+            kw = dict(spec)
+            if "frequencies" in kw:
+                kw["frequencies"] = tuple(float(w) for w in kw["frequencies"])
+            return cls(**kw)
+        raise ControllerError(f"exploration must be None, a dict or an Exploration, got {spec!r}")
+
+    def check(self) -> None:
+        """Validate; raise ControllerError naming the field."""
+        if not _is_real(self.amplitude) or not self.amplitude >= 0 or not math.isfinite(self.amplitude):
+            raise ControllerError(f"exploration.amplitude must be finite and >= 0, got {self.amplitude!r}")
+        if not self.frequencies or not all(_is_real(w) and math.isfinite(w) and w > 0 for w in self.frequencies):
+            raise ControllerError(f"exploration.frequencies must be positive finite numbers, got {self.frequencies!r}")
+        if not _is_real(self.until) or not self.until >= 0:
+            raise ControllerError(f"exploration.until must be >= 0 (may be inf), got {self.until!r}")
+
+    def compile(self, m: int, t0: float):
+        """The signal as a function ``t -> (m,)``."""
+        w = np.asarray(self.frequencies, dtype=float)
+        ph = np.random.default_rng(self.seed).uniform(0, 2 * np.pi, size=(m, w.size))
+        amp = float(self.amplitude) / w.size
+        t_off = t0 + float(self.until)
+        zero = np.zeros(m)
+
+        def signal(t: float) -> np.ndarray:
+            if t >= t_off or amp == 0.0:
+                return zero
+            return amp * np.sin(w * (t - t0) + ph).sum(axis=1)
+
+        return signal
+
+
+# ---------------------------------------------------------------------- helpers
+def _is_real(v: Any) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
+
+
+def _log_cosh(a: np.ndarray) -> np.ndarray:
+    a = np.abs(a)
+    return a + np.log1p(np.exp(-2.0 * a)) - math.log(2.0)
+
+
+def saturation_cost(v: np.ndarray, lam: float | None, gamma1: float) -> float:
+    """``R(u)`` for ``u = lambda tanh(v / lambda)`` (``lam=None``: ``gamma1 v^T v``).
+
+    ``R = 2 gamma1 lambda^2 sum_j (a_j tanh a_j - log cosh a_j)``, ``a = v / lambda``: finite for
+    every finite ``v`` (the closed form in ``u`` is NaN once ``|u_j|`` rounds to ``lambda``).
+
+    Examples
+    --------
+    >>> round(saturation_cost(np.array([1e-3]), 10.0, 2.0) / (2.0 * 1e-6), 6)   # ~ gamma1 u^2
+    1.0
+    >>> bool(np.isfinite(saturation_cost(np.array([1e6]), 1.0, 1.0)))
+    True
+    """
+    v = np.asarray(v, dtype=float)
+    if lam is None:
+        return float(gamma1 * (v @ v))
+    a = v / lam
+    return float(2.0 * gamma1 * lam * lam * np.sum(a * np.tanh(a) - _log_cosh(a)))
+
+
+def _care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray) -> np.ndarray | None:
+    try:
+        P = scipy.linalg.solve_continuous_are(A, B, Q, R)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    if not np.all(np.isfinite(P)):
+        return None
+    return 0.5 * (P + P.T)
+
+
+def lqr_warm_start(dyn: TransformedDynamics, Qm: np.ndarray, gamma: float, gamma1: float
+                   ) -> tuple[np.ndarray, np.ndarray, str | None]:
+    """``(P_aug, K, note)`` from ``CARE(A - gamma/2 I, B, diag(Q, 0), gamma1 I)`` at ``X = 0``.
+
+    ``A, B`` linearise ``F_aug, G_aug`` at ``X = 0`` (central differences).  If the augmented
+    problem has no stabilising solution (e.g. ``gamma = 0`` with a constant reference), the
+    error block alone is used (``P = diag(P_e, 0)``) and ``note`` says so.  ``K = B^T P / gamma1``
+    (``v = -K X``).
+    """
+    k = dyn.k
+    A, B = dyn.linearize_aug()
+    Qa = np.zeros((2 * k, 2 * k))
+    Qa[:k, :k] = Qm
+    R = gamma1 * np.eye(dyn.m)
+    note = None
+    P = _care(A - 0.5 * gamma * np.eye(2 * k), B, Qa, R)
+    if P is None:
+        Pe = _care(A[:k, :k] - 0.5 * gamma * np.eye(k), B[:k], Qm, R)
+        P = np.zeros((2 * k, 2 * k))
+        if Pe is None:
+            note = "lqr warm start: no stabilising Riccati solution at X = 0; started from zero weights"
+        else:
+            P[:k, :k] = Pe
+            note = ("lqr warm start: augmented Riccati equation has no stabilising solution "
+                    "(reference modes undamped?); used the error block only")
+    K = B.T @ P / gamma1
+    return P, K, note
+
+
+def _weights_from_P(basis: Basis, P: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    if isinstance(basis, QuadraticBasis):
+        return basis.weights_from_matrix(P)
+    # least-squares fit of X^T P X on samples around the origin
+    Xs = rng.normal(size=(max(200, 10 * basis.size), basis.dim))
+    Phi = np.stack([basis.phi(x) for x in Xs])
+    target = np.einsum("ni,ij,nj->n", Xs, P, Xs)
+    return np.linalg.lstsq(Phi, target, rcond=None)[0]
+
+
+# ---------------------------------------------------------------------- the learner
+@register("barrier-actor-critic")
+class BarrierActorCritic(ParamsMixin):
+    """Safe, intermittent actor-critic tracking controller (the paper's Sections II-IV).
+
+    All parameters are keyword-only and stored unchanged; :meth:`check_params` validates them.
+
+    Parameters
+    ----------
+    Q : float, sequence of k floats, or (k, k) array
+        Weight of ``e_s`` (``k`` = rows of the safe set, or ``n`` without one); a scalar means
+        ``Q I``.  Symmetric positive semidefinite with ``lambda_min(Q) > 0`` for event sampling.
+    input_bound : float or None
+        ``lambda``: ``|u_j| < lambda``.  ``None``: unsaturated quadratic input cost
+        ``gamma1 u^T u`` and continuous sampling.
+    discount : float
+        ``gamma >= 0``.
+    gamma1 : float
+        Input weight ``> 0``.
+    beta : float
+        Trigger design parameter in ``(0, 1/sqrt 2)``.
+    lipschitz : float or "auto"
+        ``L`` of the policy in the trigger.  ``"auto"``: the largest spectral norm of the
+        initial policy's Jacobian (central differences) at ``X(t0)`` and ``X = 0``.
+    critic_rate : float
+        ``alpha > 0``.
+    actor_rate : float
+        ``alpha_u`` in ``(0, 2)``.
+    basis : "quadratic", "quadratic-error" or Basis
+        Critic basis on ``X = [e_s; z_s]`` (``"quadratic-error"``: monomials in ``e_s`` only).
+    actor_basis : "critic", "linear" or Basis
+        See the module notes.
+    init : "lqr" or "random"
+        Initial weights: the discounted LQR solution at ``X = 0`` mapped onto the basis, or
+        uniform in ``[0, 1]`` (the paper's).
+    exploration : dict, Exploration or None
+        Probing signal during ``learn`` (keys ``amplitude``, ``frequencies``, ``until``, ``seed``).
+    sampling : "event", "continuous" or "periodic"
+    period : float
+        Sampling period for ``sampling="periodic"``.
+    trigger_floor : float
+        Floor on the trigger threshold (in ``s``-units squared); stops the event rate growing
+        without bound as the error vanishes.
+    min_dwell : float
+        Smallest time between events, ``> 0`` (excludes Zeno loops).
+    rtol, atol, max_step : float
+        Solver tolerances and largest step.
+    s_max : float
+        ``|s_i| >= s_max`` counts as being at the wall (the run stops).
+    seed : int
+        Seed for ``init="random"``.
+
+    Attributes
+    ----------
+    critic_weights_, actor_weights_ : ndarray
+    basis_labels_ : tuple of str
+    problem_ : TrackingProblem
+        The problem of the last ``learn``/``run`` (used by ``value``/``policy``).
+    lipschitz_ : float
+        ``L`` used.
+    """
+
+    def __init__(self, *, Q: Any = 800.0, input_bound: float | None = 10.0, discount: float = 0.1,
+                 gamma1: float = 1.0, beta: float = 0.6, lipschitz: float | str = "auto",
+                 critic_rate: float = 5.0, actor_rate: float = 0.5,
+                 basis: str | Basis = "quadratic", actor_basis: str | Basis = "critic",
+                 init: str = "lqr", exploration: Any = None,
+                 sampling: str = "event", period: float = 0.05, trigger_floor: float = 1e-7,
+                 min_dwell: float = 1e-3, rtol: float = 1e-6, atol: float = 1e-8,
+                 max_step: float = 0.1, s_max: float = 30.0, seed: int = 0) -> None:
+        self.Q = Q
+        self.input_bound = input_bound
+        self.discount = discount
+        self.gamma1 = gamma1
+        self.beta = beta
+        self.lipschitz = lipschitz
+        self.critic_rate = critic_rate
+        self.actor_rate = actor_rate
+        self.basis = basis
+        self.actor_basis = actor_basis
+        self.init = init
+        self.exploration = exploration
+        self.sampling = sampling
+        self.period = period
+        self.trigger_floor = trigger_floor
+        self.min_dwell = min_dwell
+        self.rtol = rtol
+        self.atol = atol
+        self.max_step = max_step
+        self.s_max = s_max
+        self.seed = seed
+
+    # ------------------------------------------------------------------ validation
+    def check_params(self) -> None:
+        """Validate every hyperparameter without a problem.
+
+        Raises
+        ------
+        ControllerError
+            Naming the parameter and the value.
+
+        Examples
+        --------
+        >>> BarrierActorCritic(beta=0.8).check_params()
+        Traceback (most recent call last):
+        ...
+        ltlplan.errors.ControllerError: beta must be in (0, 1/sqrt(2)) = (0, 0.7071), got 0.8
+        """
+        def pos(name: str, allow_zero: bool = False, allow_inf: bool = False) -> None:
+            v = getattr(self, name)
+            ok = _is_real(v) and (v >= 0 if allow_zero else v > 0) and (allow_inf or math.isfinite(v))
+            if not ok:
+                rel = ">= 0" if allow_zero else "> 0"
+                raise ControllerError(f"{name} must be a finite number {rel}, got {v!r}")
+
+        Q = self.Q
+        try:
+            Qa = np.asarray(Q, dtype=float)
+        except (TypeError, ValueError):
+            raise ControllerError(f"Q must be a number, a vector or a square matrix, got {Q!r}") from None
+        if Qa.ndim > 2 or (Qa.ndim == 2 and Qa.shape[0] != Qa.shape[1]) or Qa.size == 0:
+            raise ControllerError(f"Q must be a number, a vector or a square matrix, got shape {Qa.shape}")
+        if not np.all(np.isfinite(Qa)):
+            raise ControllerError(f"Q must be finite, got {Q!r}")
+        Qm = self._Q_matrix(Qa, Qa.shape[0] if Qa.ndim else 1)
+        if not np.allclose(Qm, Qm.T, atol=1e-12 * max(1.0, np.abs(Qm).max())):
+            raise ControllerError(f"Q must be symmetric, got {Q!r}")
+        if np.linalg.eigvalsh(Qm).min() < -1e-12 * max(1.0, np.abs(Qm).max()):
+            raise ControllerError(f"Q must be positive semidefinite, got eigenvalues "
+                                  f"{np.round(np.linalg.eigvalsh(Qm), 6).tolist()}")
+        lam = self.input_bound
+        if lam is not None and not (_is_real(lam) and lam > 0 and math.isfinite(lam)):
+            raise ControllerError(f"input_bound (lambda) must be a finite number > 0 or None "
+                                  f"(unsaturated), got {lam!r}")
+        pos("discount", allow_zero=True)
+        pos("gamma1")
+        b = self.beta
+        if not (_is_real(b) and 0 < b < 1 / math.sqrt(2)):
+            raise ControllerError(f"beta must be in (0, 1/sqrt(2)) = (0, 0.7071), got {b!r}")
+        L = self.lipschitz
+        if not (L == "auto" if isinstance(L, str) else (_is_real(L) and L > 0 and math.isfinite(L))):
+            raise ControllerError(f"lipschitz must be a finite number > 0 or 'auto', got {L!r}")
+        pos("critic_rate", allow_zero=True)
+        a = self.actor_rate
+        if not (_is_real(a) and 0 <= a < 2):
+            raise ControllerError(f"actor_rate must be in [0, 2) (normalised step), got {a!r}")
+        if isinstance(self.basis, str):
+            if self.basis not in ("quadratic", "quadratic-error"):
+                raise ControllerError(f"basis must be 'quadratic', 'quadratic-error' or a Basis, got {self.basis!r}")
+        elif not isinstance(self.basis, Basis):
+            raise ControllerError(f"basis must be 'quadratic', 'quadratic-error' or a Basis, got {self.basis!r}")
+        if isinstance(self.actor_basis, str):
+            if self.actor_basis not in ("critic", "linear"):
+                raise ControllerError(f"actor_basis must be 'critic', 'linear' or a Basis, got {self.actor_basis!r}")
+        elif not isinstance(self.actor_basis, Basis):
+            raise ControllerError(f"actor_basis must be 'critic', 'linear' or a Basis, got {self.actor_basis!r}")
+        if self.init not in ("lqr", "random"):
+            raise ControllerError(f"init must be 'lqr' or 'random', got {self.init!r}")
+        ex = Exploration.from_spec(self.exploration)
+        if ex is not None:
+            ex.check()
+        if self.sampling not in _SAMPLING:
+            raise ControllerError(f"sampling must be one of {list(_SAMPLING)}, got {self.sampling!r}")
+        pos("period")
+        pos("trigger_floor", allow_zero=True)
+        pos("min_dwell")
+        for name in ("rtol", "atol"):
+            pos(name)
+        if not self.rtol < 1:
+            raise ControllerError(f"rtol must be < 1, got {self.rtol!r}")
+        pos("max_step")
+        s = self.s_max
+        if not (_is_real(s) and 1 <= s <= 36):
+            raise ControllerError(f"s_max must be in [1, 36] (b^-1 rounds onto the face beyond), got {s!r}")
+        if not (isinstance(self.seed, numbers.Integral) and not isinstance(self.seed, bool)):
+            raise ControllerError(f"seed must be an integer, got {self.seed!r}")
+
+    @staticmethod
+    def _Q_matrix(Qa: np.ndarray, k: int) -> np.ndarray:
+        if Qa.ndim == 0:
+            return float(Qa) * np.eye(k)
+        if Qa.ndim == 1:
+            return np.diag(Qa)
+        return Qa
+
+    # ------------------------------------------------------------------ set-up
+    def _setup(self, problem: TrackingProblem, sampling: str | None = None) -> "_Setup":
+        self.check_params()
+        if not isinstance(problem, TrackingProblem):
+            raise ControllerError(f"problem must be a TrackingProblem, got {type(problem).__name__}")
+        dyn = TransformedDynamics(problem)
+        k = dyn.k
+        Qa = np.asarray(self.Q, dtype=float)
+        if Qa.ndim >= 1 and Qa.shape[0] != k:
+            raise ControllerError(f"Q has size {Qa.shape[0]} but e_s has k = {k} components "
+                                  f"({'rows of the safe set' if problem.safe_set is not None else 'states'})")
+        Qm = self._Q_matrix(Qa, k)
+        names = _coord_labels(problem, k)
+        if isinstance(self.basis, str):
+            idx = None if self.basis == "quadratic" else range(k)
+            basis = QuadraticBasis(2 * k, idx, labels=names)
+        else:
+            basis = self.basis
+            basis.check(2 * k)
+        if isinstance(self.actor_basis, Basis):
+            self.actor_basis.check(2 * k)
+        samp = sampling or self.sampling
+        notes = []
+        lam = None if self.input_bound is None else float(self.input_bound)
+        if lam is None and samp == "event":
+            samp = "continuous"
+            notes.append("lambda = inf: sampled at every solver step (the trigger divides by lambda)")
+        qmin = float(np.linalg.eigvalsh(Qm).min())
+        if samp == "event" and qmin <= 0:
+            notes.append("lambda_min(Q) = 0: the trigger threshold reduces to R(u_hat) and the floor")
+        return _Setup(self, problem, dyn, Qm, qmin, basis, lam, samp, notes)
+
+    # ------------------------------------------------------------------ public API
+    def learn(self, problem: TrackingProblem, x0: np.ndarray, duration: float, t0: float = 0.0, *,
+              monitor: Monitor | None = None,
+              initial_weights: tuple[np.ndarray, np.ndarray] | None = None) -> LearningResult:
+        """Control and learn for ``duration`` seconds from ``x0`` at global time ``t0``.
+
+        Parameters
+        ----------
+        problem : TrackingProblem
+        x0 : ndarray (n,)
+            Must be strictly inside the safe set.
+        duration : float
+        t0 : float
+            Global mission time of ``x0`` (the reference is sampled at global times).
+        monitor : callable, optional
+            ``monitor(t, x) -> bool`` after every accepted step and event; True stops the run.
+        initial_weights : (critic, actor), optional
+            Warm start from a previous stage; ignored with a note when the sizes differ.
+
+        Returns
+        -------
+        LearningResult
+        """
+        S = self._setup(problem)
+        x0 = np.asarray(x0, dtype=float)
+        problem.validate(x0, t0, duration)
+        th_c, th_u = S.initial_weights(initial_weights, x0, t0)
+        S.L = S.estimate_L(th_u, x0, t0) if self.lipschitz == "auto" else float(self.lipschitz)
+        ex = Exploration.from_spec(self.exploration)
+        res = _simulate(S, x0, float(t0), float(duration), th_c, th_u, learning=True,
+                        explore=None if ex is None else ex.compile(S.m, float(t0)),
+                        explore_off=None if ex is None else float(t0) + ex.until, monitor=monitor)
+        self._store(S, res)
+        return res
+
+    def run(self, problem: TrackingProblem, x0: np.ndarray, duration: float, t0: float = 0.0, *,
+            monitor: Monitor | None = None, sampling: str | None = None) -> LearningResult:
+        """Deploy the learned policy (no learning, no exploration) with the configured sampling
+        (or ``sampling`` to override it, e.g. ``"continuous"`` for comparison)."""
+        if not hasattr(self, "critic_weights_"):
+            raise ControllerError("run() needs learned weights: call learn() first")
+        S = self._setup(problem, sampling)
+        x0 = np.asarray(x0, dtype=float)
+        problem.validate(x0, t0, duration)
+        th_c, th_u = S.initial_weights((self.critic_weights_, self.actor_weights_), x0, t0)
+        S.L = self.lipschitz_ if self.lipschitz == "auto" else float(self.lipschitz)
+        res = _simulate(S, x0, float(t0), float(duration), th_c, th_u, learning=False,
+                        explore=None, explore_off=None, monitor=monitor)
+        self._store(S, res)
+        return res
+
+    def _store(self, S: "_Setup", res: LearningResult) -> None:
+        self.critic_weights_ = res.critic_weights.copy()
+        self.actor_weights_ = res.actor_weights.copy()
+        self.basis_labels_ = res.basis_labels
+        self.problem_ = S.problem
+        self.lipschitz_ = S.L
+        self._S = S
+
+    def _require(self) -> "_Setup":
+        if not hasattr(self, "_S"):
+            raise ControllerError("value()/policy() need learned weights: call learn() first")
+        return self._S
+
+    def value(self, t: float, x: np.ndarray) -> np.ndarray | float:
+        """``V_hat`` at global time ``t`` and state ``x`` (``(n,)`` -> float, ``(N, n)`` -> ``(N,)``)."""
+        S = self._require()
+        X = S.X_of(t, x)
+        v = S.basis.phi(X) @ self.critic_weights_ if X.ndim == 1 else \
+            np.array([S.basis.phi(Xi) @ self.critic_weights_ for Xi in X])
+        return float(v) if np.ndim(v) == 0 else v
+
+    def policy(self, t: float, x: np.ndarray) -> np.ndarray:
+        """The actor's input ``u_hat`` at ``(t, x)`` (``(n,)`` -> ``(m,)``, ``(N, n)`` -> ``(N, m)``)."""
+        S = self._require()
+        X = S.X_of(t, x)
+        if X.ndim == 1:
+            return S.u_of(S.actor_v(X, self.actor_weights_))
+        return np.stack([S.u_of(S.actor_v(Xi, self.actor_weights_)) for Xi in X])
+
+    def critic_policy(self, t: float, x: np.ndarray) -> np.ndarray:
+        """The critic's greedy input ``u_c = -lambda tanh(G_aug^T dV/(2 gamma1 lambda))`` at ``(t, x)``."""
+        S = self._require()
+        X = S.X_of(t, x)
+        if X.ndim == 1:
+            return S.u_of(S.critic_v(X, self.critic_weights_))
+        return np.stack([S.u_of(S.critic_v(Xi, self.critic_weights_)) for Xi in X])
+
+
+def _coord_labels(problem: TrackingProblem, k: int) -> list[str]:
+    P = problem.safe_set
+    if P is None or (P.k == P.n and np.array_equal(P.A, np.eye(P.n))):
+        st = problem.system.state_names
+        return [f"e_{s}" for s in st] + [f"z_{s}" for s in st]
+    return [f"e{i + 1}" for i in range(k)] + [f"z{i + 1}" for i in range(k)]
+
+
+class _Setup:
+    """Everything a simulation needs, resolved from the hyperparameters and the problem."""
+
+    def __init__(self, ctrl: BarrierActorCritic, problem: TrackingProblem, dyn: TransformedDynamics,
+                 Qm: np.ndarray, qmin: float, basis: Basis, lam: float | None, sampling: str,
+                 notes: list[str]) -> None:
+        self.ctrl = ctrl
+        self.problem = problem
+        self.dyn = dyn
+        self.T = dyn.transform
+        self.k, self.n, self.m = dyn.k, dyn.n, dyn.m
+        self.Qm = Qm
+        self.qmin = qmin
+        self.basis = basis
+        self.lam = lam
+        self.gamma = float(ctrl.discount)
+        self.gamma1 = float(ctrl.gamma1)
+        self.sampling = sampling
+        self.notes = notes
+        self.L = 1.0
+        self.ctrl_L_factor = 1.0
+        self.rng = np.random.default_rng(ctrl.seed)
+        ab = ctrl.actor_basis
+        self.actor_kind = ab if isinstance(ab, str) else "custom"
+        self.actor_feat = ab if isinstance(ab, Basis) else None
+        if self.actor_kind == "critic":
+            self.q = basis.size
+        elif self.actor_kind == "linear":
+            self.q = self.m * 2 * self.k
+        else:
+            self.q = self.m * self.actor_feat.size
+
+    # -------------------------------------------------------------- maps
+    def X_of(self, t: float, x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        z = self.problem.reference.sample(t)
+        s = self.T.to_s(x)
+        zs = self.T.to_s(z)
+        return np.concatenate([s - zs, np.broadcast_to(zs, s.shape)], axis=-1)
+
+    def G_aug(self, X: np.ndarray) -> np.ndarray:
+        return self.dyn.G_aug(X)
+
+    def critic_features(self, X: np.ndarray, Ga: np.ndarray | None = None) -> np.ndarray:
+        """``-G_aug^T dphi_c^T / (2 gamma1)`` (m, p)."""
+        Ga = self.G_aug(X) if Ga is None else Ga
+        return -self.basis.input_features(X, Ga) / (2.0 * self.gamma1)
+
+    def actor_features(self, X: np.ndarray, Ga: np.ndarray | None = None) -> np.ndarray:
+        if self.actor_kind == "critic":
+            return self.critic_features(X, Ga)
+        phi = X if self.actor_kind == "linear" else self.actor_feat.phi(X)
+        return np.kron(np.eye(self.m), phi[None, :])
+
+    def critic_v(self, X: np.ndarray, th_c: np.ndarray) -> np.ndarray:
+        return self.critic_features(X) @ th_c
+
+    def actor_v(self, X: np.ndarray, th_u: np.ndarray) -> np.ndarray:
+        return self.actor_features(X) @ th_u
+
+    def u_of(self, v: np.ndarray) -> np.ndarray:
+        return v.copy() if self.lam is None else self.lam * np.tanh(v / self.lam)
+
+    # -------------------------------------------------------------- weights
+    def initial_weights(self, given, x0: np.ndarray, t0: float) -> tuple[np.ndarray, np.ndarray]:
+        p, q = self.basis.size, self.q
+        if given is not None:
+            try:
+                c, a = (np.asarray(w, dtype=float).reshape(-1) for w in given)
+            except (TypeError, ValueError):
+                raise ControllerError("initial_weights must be a pair (critic_weights, actor_weights)") from None
+            if c.size == p and a.size == q:
+                if not (np.all(np.isfinite(c)) and np.all(np.isfinite(a))):
+                    raise ControllerError("initial_weights contain non-finite values")
+                self.notes.append("warm start from the given initial_weights")
+                return c.copy(), a.copy()
+            self.notes.append(f"initial_weights ignored: sizes ({c.size}, {a.size}) do not match "
+                              f"the basis ({p}, {q}); used init={self.ctrl.init!r}")
+        if self.ctrl.init == "random":
+            return self.rng.uniform(0, 1, p), self.rng.uniform(0, 1, q)
+        P, K, note = lqr_warm_start(self.dyn, self.Qm, self.gamma, self.gamma1)
+        if note:
+            self.notes.append(note)
+        th_c = _weights_from_P(self.basis, P, self.rng)
+        if self.actor_kind == "critic":
+            th_u = th_c.copy()
+        elif self.actor_kind == "linear":
+            th_u = (-K).reshape(-1)
+        else:
+            Xs = self.rng.normal(size=(max(200, 10 * self.q), 2 * self.k)) * 0.1
+            F = np.concatenate([self.actor_features(x) for x in Xs])
+            tgt = np.concatenate([-K @ x for x in Xs])
+            th_u = np.linalg.lstsq(F, tgt, rcond=None)[0]
+        return th_c, th_u
+
+    def estimate_L(self, th_u: np.ndarray, x0: np.ndarray, t0: float) -> float:
+        pts = [np.zeros(2 * self.k), self.X_of(t0, x0)]
+        Lmax = 0.0
+        for X in pts:
+            d = X.size
+            h = 1e-6 * max(1.0, float(np.abs(X).max()))
+            J = np.empty((self.m, d))
+            for i in range(d):
+                e = np.zeros(d)
+                e[i] = h
+                J[:, i] = (self.u_of(self.actor_v(X + e, th_u)) - self.u_of(self.actor_v(X - e, th_u))) / (2 * h)
+            Lmax = max(Lmax, float(np.linalg.norm(J, 2)))
+        L = self.ctrl_L_factor * Lmax if Lmax > 0 else 1.0
+        self.notes.append(f"lipschitz = auto: L = {L:.4g} (the largest policy Jacobian norm "
+                          "at X(t0) and X = 0)")
+        return L
+
+
+# ---------------------------------------------------------------------- the simulation loop
+def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.ndarray,
+              th_u0: np.ndarray, *, learning: bool, explore, explore_off: float | None,
+              monitor: Monitor | None) -> LearningResult:
+    ctrl = S.ctrl
+    T, dyn = S.T, S.dyn
+    k, n, m, p = S.k, S.n, S.m, S.basis.size
+    A, r, c, C, pinv = T.A, T.r, T.c, T.C, T.pinv
+    ident = T.identity
+    cC = c * C
+    cCcmC = c * C * (c - C)
+    CmC = C - c
+    f, g = dyn._f, dyn._g
+    hfun = dyn._h
+    Qm = S.Qm
+    gamma, gamma1, lam = S.gamma, S.gamma1, S.lam
+    alpha = float(ctrl.critic_rate) if learning else 0.0
+    alpha_u = float(ctrl.actor_rate) if learning else 0.0
+    basis = S.basis
+    quad = isinstance(basis, QuadraticBasis)
+    if quad:
+        BI, BJ = basis.I, basis.J
+    sampling = S.sampling
+    continuous = sampling == "continuous"
+    critic_actor = S.actor_kind == "critic"
+    notes = list(S.notes)
+    t_end = t0 + duration
+    s_max = float(ctrl.s_max)
+    zero_m = np.zeros(m)
+    i_s, i_z, i_th, i_J = slice(0, k), slice(k, k + n), slice(k + n, k + n + p), k + n + p
+
+    # held (sampled) quantities, mutable
+    held = {"X": None, "v": zero_m, "u": zero_m, "R": 0.0, "th_u": th_u0.astype(float).copy()}
+    aux = {"u": zero_m, "u_hat": zero_m, "ec": 0.0}
+
+    def sat(v):
+        return v if lam is None else lam * np.tanh(v / lam)
+
+    def Rcost(v):
+        if lam is None:
+            return gamma1 * float(v @ v)
+        a = v / lam
+        return 2.0 * gamma1 * lam * lam * float(np.sum(a * np.tanh(a) - np.logaddexp(a, -a))
+                                                 + m * 0.6931471805599453)
+
+    eyeA = (not ident) and k == n and np.array_equal(A, np.eye(n))
+
+    def coords(s, z):
+        """x, D(s), z_s, D(z_s).  b^{-1} is evaluated directly with e^s: inside the loop
+        |s| < s_max <= 36 (trial stages beyond overflow to inf and are rejected)."""
+        if ident:
+            return s, None, z, None
+        E = np.exp(s)
+        den = C - c * E
+        q = cC * (1.0 - E) / den
+        Ds = den * den / (cCcmC * E)
+        if eyeA:
+            x = q - r
+            zq = z + r
+        else:
+            x = pinv @ (q - r)
+            zq = A @ z + r
+        zs = np.log1p(-zq / c) - np.log1p(-zq / C)
+        Dz = CmC / ((zq - c) * (C - zq))
+        return x, Ds, zs, Dz
+
+    def rhs(t, y):
+        s = y[i_s]
+        z = y[i_z]
+        x, Ds, zs, Dz = coords(s, z)
+        fx = f(x)
+        gx = g(x)
+        hz = hfun(z)
+        if ident:
+            F, G, zsd = fx, gx, hz
+        elif eyeA:
+            F = Ds * fx
+            G = Ds[:, None] * gx
+            zsd = Dz * hz
+        else:
+            F = Ds * (A @ fx)
+            G = Ds[:, None] * (A @ gx)
+            zsd = Dz * (A @ hz)
+        e = s - zs
+        X = np.concatenate((e, zs))
+        if continuous:
+            Ga = np.zeros((2 * k, m))
+            Ga[:k] = G
+            th_u = held["th_u"]
+            if critic_actor:
+                v_hat = -(basis.input_features(X, Ga) @ th_u) / (2.0 * gamma1)
+            else:
+                v_hat = S.actor_features(X, Ga) @ th_u
+            u_hat = sat(v_hat)
+            R_hat = Rcost(v_hat)
+        else:
+            v_hat, u_hat, R_hat = held["v"], held["u"], held["R"]
+        if explore is not None:
+            v_app = v_hat + explore(t)
+            u = sat(v_app)
+            R_app = Rcost(v_app)
+        else:
+            u, R_app = u_hat, R_hat
+        sdot = F + G @ u
+        eQe = float(e @ Qm @ e)
+        out = np.empty_like(y)
+        out[i_s] = sdot
+        out[i_z] = hz
+        th = y[i_th]
+        if alpha > 0.0:
+            Xd = np.concatenate((F + G @ u_hat - zsd, zsd))
+            if quad:
+                XI, XJ = X[BI], X[BJ]
+                om = XI * Xd[BJ] + XJ * Xd[BI] - gamma * (XI * XJ)
+            else:
+                om = basis.omega(X, Xd, gamma)
+            ec = float(th @ om) + eQe + R_hat
+            nrm = float(om @ om) + 1.0
+            out[i_th] = (-alpha * ec / (nrm * nrm)) * om
+        else:
+            out[i_th] = 0.0
+            ec = np.nan
+        out[i_J] = eQe + R_app
+        aux["u"], aux["u_hat"], aux["ec"] = u, u_hat, ec
+        return out
+
+    def X_at(y):
+        s = y[i_s]
+        z = y[i_z]
+        if ident:
+            zs = z
+        else:
+            zq = z + r if eyeA else A @ z + r
+            zs = np.log1p(-zq / c) - np.log1p(-zq / C)
+        return np.concatenate((s - zs, zs)), s - zs
+
+    Lsq_lam = (S.L ** 2) * (lam if lam is not None else 1.0) * gamma1
+    c1 = (0.5 - float(ctrl.beta) ** 2) * S.qmin
+    floor = float(ctrl.trigger_floor)
+
+    def trig(y):
+        X, e = X_at(y)
+        d = held["X"] - X
+        thr = (c1 * float(e @ e) + held["R"]) / Lsq_lam
+        return float(d @ d) - max(thr, floor)
+
+    def wall(y):
+        return float(np.max(np.abs(y[i_s]))) - s_max
+
+    def event(t, y):
+        X, _ = X_at(y)
+        th_u = held["th_u"]
+        if learning and alpha_u > 0.0:
+            Ga = S.G_aug(X)
+            Psi = S.actor_features(X, Ga)
+            target = (Psi if critic_actor else S.critic_features(X, Ga)) @ y[i_th]
+            err = Psi @ th_u - target
+            nrm = float(np.linalg.eigvalsh(Psi @ Psi.T).max()) if m > 1 else float(Psi[0] @ Psi[0])
+            th_u = th_u - (alpha_u / (1.0 + nrm)) * (Psi.T @ err)
+            held["th_u"] = th_u
+        held["X"] = X
+        if not continuous:
+            v = S.actor_features(X) @ th_u
+            held["v"], held["u"], held["R"] = v, sat(v), Rcost(v)
+
+    def diverged(msg, t, y):
+        x_last = T.to_x(y[i_s]) if np.all(np.isfinite(y[i_s])) else None
+        raise ControllerDivergedError(
+            f"controller diverged at t = {t:.6g}: {msg}; last finite state x = "
+            f"{None if x_last is None else np.round(x_last, 6).tolist()}, critic weights = "
+            f"{np.round(y[i_th], 6).tolist()}, actor weights = {np.round(held['th_u'], 6).tolist()}",
+            time=t, state=x_last, weights={"critic": y[i_th].copy(), "actor": held["th_u"].copy()})
+
+    # initial state
+    s0 = T.to_s(x0)
+    z0 = np.asarray(S.problem.reference.sample(t0), dtype=float)
+    y = np.concatenate((s0, z0, th_c0.astype(float), [0.0]))
+    t = t0
+    atol = np.full(y.size, float(ctrl.atol))
+    stepper = DormandPrince(rhs, rtol=float(ctrl.rtol), atol=atol, max_step=float(ctrl.max_step))
+
+    rec_t, rec_y, rec_u, rec_uh, rec_thu, rec_ec = [], [], [], [], [], []
+    events = [t0]
+    event(t, y)
+    fcur = rhs(t, y)
+
+    def record(t, y):
+        rec_t.append(t)
+        rec_y.append(y.copy())
+        rec_u.append(np.array(aux["u"], dtype=float))
+        rec_uh.append(np.array(aux["u_hat"], dtype=float))
+        rec_thu.append(held["th_u"].copy())
+        rec_ec.append(aux["ec"])
+
+    record(t, y)
+    h = stepper.initial_step(t, y, fcur)
+    n_steps = 0
+    n_dwell = 0
+    stop = "duration"
+    period = float(ctrl.period)
+    dwell = float(ctrl.min_dwell)
+    next_sample = t0 + period
+    breaks = [b for b in ([explore_off] if explore_off is not None else []) if t0 < b < t_end]
+    th_big = 1e12
+    tol_t = 1e-12 * max(1.0, abs(t_end))
+    if monitor is not None and monitor(t, T.to_x(y[i_s])):
+        stop = "monitor"
+        t_end = t  # skip the loop
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        while t < t_end - tol_t:
+            t_lim = t_end
+            for b in breaks:
+                if b > t + tol_t:
+                    t_lim = min(t_lim, b)
+                    break
+            if sampling == "periodic":
+                t_lim = min(t_lim, next_sample)
+            h = min(h, t_lim - t)
+            ok, tn, yn, fn, h_next = stepper.step(t, y, fcur, h)
+            if not ok:
+                if h_next < 1e-12 * max(1.0, abs(t)):
+                    if float(np.max(np.abs(y[i_s]))) >= 10.0:
+                        # finite-time blow-up of s: the plant is driven into a face
+                        stop = "wall"
+                        notes.append(f"stopped at t = {t:.6g}: the state is driven into a face of the "
+                                     f"safe set (|s| = {float(np.max(np.abs(y[i_s]))):.3g} and growing "
+                                     "faster than the solver can follow)")
+                        break
+                    diverged("step size underflow (the solution is not finite or blows up)", t, y)
+                h = h_next
+                continue
+            if not np.all(np.isfinite(yn)):
+                diverged("non-finite state or weights", t, y)
+            if np.max(np.abs(yn[i_th])) > th_big:
+                diverged(f"critic weights exceed {th_big:g}", t, y)
+            is_event = False
+            hit_wall = False
+            if wall(yn) >= 0.0:
+                tw = brentq(lambda tt: wall(stepper.dense(tt)), t, tn, xtol=1e-12) if wall(y) < 0 else t
+                tn, yn = tw, stepper.dense(tw) if tw > t else y
+                hit_wall = True
+            elif sampling == "event":
+                g_end = trig(yn)
+                if g_end > 0.0:
+                    t_min = events[-1] + dwell
+                    if t_min < tn:
+                        a = max(t, t_min)
+                        ya = stepper.dense(a) if a > t else y
+                        ga = trig(ya)
+                        if ga >= 0.0:
+                            te = a
+                            if a > t + tol_t:
+                                n_dwell += 1
+                        else:
+                            te = brentq(lambda tt: trig(stepper.dense(tt)), a, tn,
+                                        xtol=1e-10 * max(1.0, abs(tn)), rtol=1e-12)
+                        if te < tn:
+                            tn, yn = te, stepper.dense(te)
+                        is_event = True
+            elif sampling == "periodic":
+                if tn >= next_sample - tol_t:
+                    tn = next_sample
+                    is_event = True
+                    next_sample = tn + period
+            else:  # continuous
+                is_event = True
+            projected = False
+            if not ident and k > n:
+                sp = T.project(yn[i_s])
+                if not np.all(np.isfinite(sp)):
+                    hit_wall = True
+                else:
+                    yn = yn.copy()
+                    yn[i_s] = sp
+                    projected = True
+            truncated = tn != t + h
+            t, y = tn, yn
+            n_steps += 1
+            if hit_wall:
+                fcur = rhs(t, y)
+                record(t, y)
+                stop = "wall"
+                notes.append(f"stopped at t = {t:.6g}: |s| reached s_max = {s_max:g} (the state is "
+                             "numerically on a face of the safe set)")
+                break
+            if is_event:
+                if not continuous:
+                    events.append(t)
+                event(t, y)
+                fcur = rhs(t, y)
+            elif truncated or projected:
+                fcur = rhs(t, y)
+            else:
+                fcur = fn
+            record(t, y)
+            h = h_next
+            if monitor is not None and monitor(t, T.to_x(y[i_s])):
+                stop = "monitor"
+                break
+    if continuous:
+        events = list(rec_t[:-1]) if len(rec_t) > 1 else [t0]
+    if n_dwell:
+        notes.append(f"{n_dwell} events were delayed to the minimum dwell time min_dwell = {dwell:g} s "
+                     "(the triggering rule asked for faster sampling)")
+
+    Y = np.asarray(rec_y)
+    ts = np.asarray(rec_t)
+    xs = T.to_x(Y[:, i_s])
+    zs_ = Y[:, i_z]
+    U = np.asarray(rec_u).reshape(-1, m)
+    Uh = np.asarray(rec_uh).reshape(-1, m)
+    ev = np.asarray(events, dtype=float)
+    iet = np.diff(ev)
+    P = S.problem.safe_set
+    th_c = Y[-1, i_th].copy()
+    th_u = held["th_u"].copy()
+    return LearningResult(
+        t=ts, x=xs, z=zs_, u=U, u_hat=Uh, tracking_error=np.linalg.norm(xs - zs_, axis=1),
+        event_times=ev, n_steps=n_steps, n_events=int(ev.size),
+        min_inter_event_time=float(iet.min()) if iet.size else math.nan,
+        mean_inter_event_time=float(iet.mean()) if iet.size else math.nan,
+        critic_history=Y[:, i_th].copy(), actor_history=np.asarray(rec_thu),
+        critic_error=np.asarray(rec_ec, dtype=float),
+        min_safety_margin=float(P.margin(xs).min()) if P is not None else math.inf,
+        max_abs_u=float(np.abs(U).max()) if U.size else 0.0, cost=float(Y[-1, i_J]),
+        stop_reason=stop, t_final=float(ts[-1]), x_final=xs[-1].copy(), critic_weights=th_c,
+        actor_weights=th_u, basis_labels=tuple(basis.labels),
+        controller=getattr(type(ctrl), "registered_name", type(ctrl).__name__), notes=tuple(notes))
