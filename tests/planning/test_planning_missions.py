@@ -10,6 +10,7 @@ import pytest
 
 import ltlplan
 from ltlplan.cli import main
+from ltlplan.planning.weights import STAGE_COST
 
 MISSIONS = Path(__file__).resolve().parents[2] / "missions"
 
@@ -32,6 +33,49 @@ def test_paper_example_yaml_two_stages():
         np.testing.assert_array_equal(st.safe_set.upper, box.upper)
     assert s2.target in p.cosafe.accepting
     assert p.hold_letter == frozenset({"p2", "p3"})
+    # x0 -> the circle of radius 0.5, then the circle -> z2 (a point), each minus eps = 0.6
+    x0, z2 = m.initial_state, m.trajectories["z2"].sample(0.0)
+    assert s1.weight == pytest.approx(STAGE_COST + np.linalg.norm(x0) - 0.5 - 0.6, abs=5e-3)
+    assert s2.weight == pytest.approx(STAGE_COST + np.linalg.norm(z2) - 0.5 - 0.6, abs=5e-3)
+
+
+def test_search_and_rescue_yaml():
+    p = _plan("search_and_rescue.yaml")
+    m = p.mission
+    assert [s.goal for s in p.stages] == ["search", "charge", "base"]
+    assert [s.trajectory for s in p.stages] == ["orbit", "station", "home"]
+    for st in p.stages:
+        assert st.inside == ("inside_arena",) and st.avoid == ()
+        assert st.safe_set.is_full_rank
+    # independent distances: x0 -> orbit (radius 3), orbit -> station, station -> home
+    x0 = m.initial_state[:2]
+    station = m.trajectories["station"].sample(0.0)[:2]
+    home = m.trajectories["home"].sample(0.0)[:2]
+    eps = {n: m.predicates[n].epsilon for n in ("search", "charge", "base")}
+    expected = [np.linalg.norm(x0) - 3 - eps["search"],
+                np.linalg.norm(station) - 3 - eps["charge"],
+                np.linalg.norm(station - home) - eps["base"]]
+    for st, d in zip(p.stages, expected):
+        assert st.weight == pytest.approx(STAGE_COST + d, abs=5e-3)
+    # after the search, replanning gives the remaining two stages
+    s2 = p.stages[1]
+    rest = ltlplan.plan(m, start=(s2.source, s2.safe_source),
+                        x0=m.trajectories["orbit"].sample(20.0), t0=20.0)
+    assert [s.goal for s in rest.stages] == ["charge", "base"]
+
+
+def test_regulation_yaml():
+    p = _plan("regulation.yaml")
+    m = p.mission
+    assert [s.goal for s in p.stages] == ["at_first", "at_second"]
+    assert [s.trajectory for s in p.stages] == ["first", "second"]
+    first = m.trajectories["first"].sample(0.0)
+    second = m.trajectories["second"].sample(0.0)
+    assert p.stages[0].weight == pytest.approx(
+        STAGE_COST + np.linalg.norm(m.initial_state - first) - 0.2, abs=1e-9)
+    assert p.stages[1].weight == pytest.approx(
+        STAGE_COST + np.linalg.norm(first - second) - 0.2, abs=1e-9)
+    assert p.hold_letter == frozenset({"at_second", "safe_box"})
 
 
 def test_every_shipped_mission_plans():
@@ -41,6 +85,8 @@ def test_every_shipped_mission_plans():
         p = ltlplan.plan(ltlplan.load_mission(f))
         assert p.stages, f.name
         assert p.final[0] in p.cosafe.accepting
+        d = json.loads(p.to_json())
+        assert len(d["stages"]) == len(p.stages) and d["mission"] == p.mission.name
 
 
 def test_cli_plan_table_and_json(tmp_path, capsys):
