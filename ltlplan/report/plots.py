@@ -164,10 +164,22 @@ def plot_states(result):
             if pg is not None:
                 ax.plot(*np.vstack([pg, pg[:1]]).T, color="0.4", lw=0.8, ls="--")
                 ax.annotate(name, pg.mean(axis=0), color="0.3", fontsize=8, ha="center")
+        import matplotlib.patches as mpatches
+
         for k, s in enumerate(segs):
             c = _COLORS[k % len(_COLORS)]
             ax.plot(s.x[:, 0], s.x[:, 1], color=c, lw=1.2, label=f"x, {_seg_label(s)}")
             ax.plot(s.z[:, 0], s.z[:, 1], color=c, lw=1.0, ls="--", alpha=0.7)
+            ax.plot(s.z[-1, 0], s.z[-1, 1], "x", color=c, ms=7, mew=1.5)
+            eps = s.stats.get("epsilon")
+            goal = getattr(s.stage, "goal", None)
+            p = m.predicates.get(goal) if isinstance(goal, str) else None
+            if s.phase == "stage" and eps is not None and p is not None and \
+                    tuple(getattr(p, "states", ())) == (0, 1):
+                ax.add_patch(mpatches.Circle((s.z[-1, 0], s.z[-1, 1]), eps, fill=False, color=c,
+                                             ls=":", lw=1.0))
+                view_lo = np.minimum(view_lo, s.z[-1, :2] - 1.05 * eps)
+                view_hi = np.maximum(view_hi, s.z[-1, :2] + 1.05 * eps)
         if segs:
             ax.plot(*segs[0].x[0, :2], "ko", ms=5, label="start")
             ax.plot(*segs[-1].x[-1, :2], "k*", ms=9, label="end")
@@ -181,7 +193,8 @@ def plot_states(result):
         ax.set_ylim(view_lo[1], view_hi[1])
         ax.set_xlabel(names[0])
         ax.set_ylabel(names[1])
-        ax.set_title("state space (dashed: references; markers: automaton edges)", fontsize=9)
+        ax.set_title("state space (dashed: references, x: reference at the segment's end, dotted "
+                     "circle: its eps)", fontsize=8)
         if note:
             ax.text(0.02, 0.02, note, transform=ax.transAxes, fontsize=7, color="tab:green")
         ax.legend(fontsize=7, loc="best", framealpha=0.8)
@@ -219,6 +232,7 @@ def plot_tracking_error(result):
     segs = _segments(result)
     fig = _figure(10, 6)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    last_eps = None
     for k, s in enumerate(segs):
         e = s.x - s.z
         for i in range(e.shape[1]):
@@ -229,6 +243,8 @@ def plot_tracking_error(result):
         eps = s.stats.get("epsilon")
         if eps is not None:
             ax2.hlines(eps, s.t[0], s.t[-1], colors=c, linestyles="--", lw=1.2)
+        if eps is not None and eps != last_eps:
+            last_eps = eps
             ax2.annotate(f"eps = {eps:g}", (s.t[0], eps), textcoords="offset points", xytext=(3, 3),
                          fontsize=8, color=c)
     for st in result.steps:
@@ -291,7 +307,8 @@ def plot_control(result):
     ax1.legend(fontsize=7, loc="upper right", ncol=2)
     ax1.grid(alpha=0.3)
     # zoom: the last part of the first stage that learned (exploration decayed), else the last
-    zs = next((s for s in segs if s.phase == "stage" and len(s.t) > 2), segs[-1] if segs else None)
+    learn = [s for s in segs if s.phase == "stage" and len(s.t) > 2]
+    zs = max(learn, key=lambda s: s.t[-1] - s.t[0]) if learn else (segs[-1] if segs else None)
     if zs is not None:
         t0 = zs.t[0] + 0.6 * (zs.t[-1] - zs.t[0])
         sel = zs.t >= t0
@@ -306,8 +323,10 @@ def plot_control(result):
         e_sel = zs.event_times[(zs.event_times >= t0) & (zs.event_times <= zs.t[-1])]
         for te in e_sel:
             ax2.axvline(te, color="tab:purple", lw=0.5, alpha=0.5)
-        ax2.set_title(f"zoom on the end of segment {_seg_label(zs)}: {len(e_sel)} events "
-                      f"(purple lines) in {zs.t[-1] - t0:.2f} s", fontsize=9)
+        steps = int(np.count_nonzero(sel))
+        ax2.set_title(f"zoom on the last 40% of segment {_seg_label(zs)}: {len(e_sel)} events "
+                      f"(purple lines) for {steps} solver samples in {zs.t[-1] - t0:.2f} s",
+                      fontsize=9)
         ax2.set_ylabel("u")
         ax2.legend(fontsize=7, loc="upper right")
         ax2.grid(alpha=0.3)
