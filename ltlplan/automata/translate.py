@@ -82,129 +82,241 @@ def _text(f: Formula) -> str:
         return _fallback_text(f)
 
 
-def _nnf(f: Formula, neg: bool = False) -> Formula:
-    """Negation normal form with constant folding (infinite-word dualities).
+# Interned negation normal form.  Formula dataclasses hash and compare by recursive
+# structure (costly for deep formulas), so the translator works on a private table of
+# hash-consed nodes identified by small integers.
+CONST, LIT, AND, OR, NEXT, EV, ALW, UNTIL, REL, WUNTIL, SREL = range(11)
+_KIND_SYMBOL = {NEXT: "X", EV: "F", ALW: "G", UNTIL: "U", REL: "R", WUNTIL: "W", SREL: "M"}
+_SAFETY_KINDS = (ALW, REL, WUNTIL)
+_TRUE_ID, _FALSE_ID = 1, 0
 
-    Only literals, constants, ``&``, ``|``, ``X``, ``F``, ``G``, ``U``, ``R``,
-    ``W``, ``M`` remain.
+
+class _Table:
+    """Hash-consed NNF nodes: ``node[i]`` is ``(kind, a, b)``.
+
+    ``CONST``: a is the bool; ``LIT``: a is the atom, b the polarity;
+    ``AND``/``OR``: a is the sorted tuple of operand ids; unary: a is the
+    operand; binary: a, b the operands.  ``0`` is false and ``1`` is true.
     """
-    if isinstance(f, Const):
-        return Const(f.value != neg)
-    if isinstance(f, Atom):
-        return Not(f) if neg else f
-    if isinstance(f, Not):
-        return _nnf(f.operand, not neg)
-    if isinstance(f, And) or isinstance(f, Or):
-        ops = [_nnf(g, neg) for g in f.operands]
-        conj = isinstance(f, And) != neg
-        return _mk_and(ops) if conj else _mk_or(ops)
-    if isinstance(f, Implies):
-        a, b = f.left, f.right
-        return _mk_and([_nnf(a), _nnf(b, True)]) if neg else _mk_or([_nnf(a, True), _nnf(b)])
-    if isinstance(f, (Equiv, Xor)):
-        same = isinstance(f, Equiv) != neg  # the result is "a <-> b" when same
-        a, b = f.left, f.right
-        if same:
-            return _mk_or([_mk_and([_nnf(a), _nnf(b)]), _mk_and([_nnf(a, True), _nnf(b, True)])])
-        return _mk_or([_mk_and([_nnf(a), _nnf(b, True)]), _mk_and([_nnf(a, True), _nnf(b)])])
-    if isinstance(f, Next):
-        g = _nnf(f.operand, neg)
-        return g if isinstance(g, Const) else Next(g)
-    if isinstance(f, Eventually):
-        g = _nnf(f.operand, neg)
-        return _mk_unary(Always if neg else Eventually, g)
-    if isinstance(f, Always):
-        g = _nnf(f.operand, neg)
-        return _mk_unary(Eventually if neg else Always, g)
-    if isinstance(f, (Until, Release, WeakUntil, StrongRelease)):
-        dual = {Until: Release, Release: Until, WeakUntil: StrongRelease, StrongRelease: WeakUntil}
-        cls = dual[type(f)] if neg else type(f)
-        return _mk_binary(cls, _nnf(f.left, neg), _nnf(f.right, neg))
-    raise TypeError(f"not a formula: {f!r}")
 
+    def __init__(self) -> None:
+        self.node: list[tuple] = [(CONST, False, None), (CONST, True, None)]
+        self._index: dict[tuple, int] = {self.node[0]: 0, self.node[1]: 1}
 
-def _mk_and(ops: list[Formula]) -> Formula:
-    out: list[Formula] = []
-    for g in ops:
-        for h in (g.operands if isinstance(g, And) else (g,)):
-            if h == FALSE:
-                return FALSE
-            if h != TRUE and h not in out:
-                out.append(h)
-    return and_(*out)
+    def _get(self, key: tuple) -> int:
+        i = self._index.get(key)
+        if i is None:
+            i = self._index[key] = len(self.node)
+            self.node.append(key)
+        return i
 
+    def lit(self, name: str, positive: bool) -> int:
+        return self._get((LIT, name, positive))
 
-def _mk_or(ops: list[Formula]) -> Formula:
-    out: list[Formula] = []
-    for g in ops:
-        for h in (g.operands if isinstance(g, Or) else (g,)):
-            if h == TRUE:
-                return TRUE
-            if h != FALSE and h not in out:
-                out.append(h)
-    return or_(*out)
+    def junction(self, kind: int, ops) -> int:
+        absorb, neutral = (_FALSE_ID, _TRUE_ID) if kind == AND else (_TRUE_ID, _FALSE_ID)
+        out: set[int] = set()
+        node = self.node
+        for g in ops:
+            for h in (node[g][1] if node[g][0] == kind else (g,)):
+                if h == absorb:
+                    return absorb
+                if h != neutral:
+                    out.add(h)
+        if not out:
+            return neutral
+        if len(out) == 1:
+            return next(iter(out))
+        return self._get((kind, tuple(sorted(out)), None))
 
+    def unary(self, kind: int, g: int) -> int:
+        if g <= 1:  # X/F/G of a constant
+            return g
+        if kind != NEXT and self.node[g][0] == kind:  # F F g = F g, G G g = G g
+            return g
+        return self._get((kind, g, None))
 
-def _mk_unary(cls, g: Formula) -> Formula:
-    if isinstance(g, Const):
-        return g
-    if isinstance(g, cls):  # F F g = F g, G G g = G g
-        return g
-    return cls(g)
+    def binary(self, kind: int, a: int, b: int) -> int:
+        T, F = _TRUE_ID, _FALSE_ID
+        if kind == UNTIL:  # a U b
+            if b <= 1 or a == F:
+                return b
+            if a == T:
+                return self.unary(EV, b)
+        elif kind == REL:  # a R b
+            if b <= 1 or a == T:
+                return b
+            if a == F:
+                return self.unary(ALW, b)
+        elif kind == WUNTIL:  # a W b
+            if b == T or a == F:
+                return b
+            if a == T:
+                return T
+            if b == F:
+                return self.unary(ALW, a)
+        elif kind == SREL:  # a M b
+            if b == F or a == T:
+                return b
+            if a == F:
+                return F
+            if b == T:
+                return self.unary(EV, a)
+        if a == b:
+            return a
+        return self._get((kind, a, b))
 
+    def nnf(self, f: Formula, neg: bool = False) -> int:
+        """Negation normal form of ``f`` (or of ``!f``) with constant folding."""
+        memo: dict[tuple[int, bool], int] = {}
 
-def _mk_binary(cls, a: Formula, b: Formula) -> Formula:
-    # constant folding with the infinite-word semantics
-    if cls is Until:  # a U b
-        if isinstance(b, Const) or a == FALSE:
-            return b
-        if a == TRUE:
-            return _mk_unary(Eventually, b)
-    elif cls is Release:  # a R b
-        if isinstance(b, Const) or a == TRUE:
-            return b
-        if a == FALSE:
-            return _mk_unary(Always, b)
-    elif cls is WeakUntil:  # a W b = (a U b) | G a
-        if b == TRUE or a == FALSE:
-            return b
-        if a == TRUE:
-            return TRUE
-        if b == FALSE:
-            return _mk_unary(Always, a)
-    elif cls is StrongRelease:  # a M b = b U (a & b)
-        if b == FALSE or a == TRUE:
-            return b
-        if a == FALSE:
-            return FALSE
-        if b == TRUE:
-            return _mk_unary(Eventually, a)
-    if a == b:
-        return a
-    return cls(a, b)
-
-
-_GUARANTEE = (Const, Atom, Not, And, Or, Next, Eventually, Until, StrongRelease)
-
-
-def _check_guarantee(g: Formula, source: Formula, prefixes: str) -> None:
-    """Raise FormulaClassError unless the NNF ``g`` only uses guarantee operators."""
-    for h in iter_subformulas(g):
-        if not isinstance(h, _GUARANTEE):
-            if prefixes == "good":
-                msg = (f"{_text(source)} is not co-safe: the subformula {_text(h)} uses "
-                       f"{h.symbol}, a safety operator (co-safe formulas in negation normal "
-                       f"form use only X, F, U, M); use prefixes='bad' for safety formulas")
+        def rec(f: Formula, neg: bool) -> int:
+            key = (id(f), neg)
+            hit = memo.get(key)
+            if hit is not None:
+                return hit
+            if isinstance(f, Const):
+                r = int(f.value != neg)
+            elif isinstance(f, Atom):
+                r = self.lit(f.name, not neg)
+            elif isinstance(f, Not):
+                r = rec(f.operand, not neg)
+            elif isinstance(f, (And, Or)):
+                conj = isinstance(f, And) != neg
+                r = self.junction(AND if conj else OR, [rec(g, neg) for g in f.operands])
+            elif isinstance(f, Implies):
+                if neg:
+                    r = self.junction(AND, [rec(f.left, False), rec(f.right, True)])
+                else:
+                    r = self.junction(OR, [rec(f.left, True), rec(f.right, False)])
+            elif isinstance(f, (Equiv, Xor)):
+                same = isinstance(f, Equiv) != neg
+                a, b = f.left, f.right
+                if same:
+                    r = self.junction(OR, [self.junction(AND, [rec(a, False), rec(b, False)]),
+                                           self.junction(AND, [rec(a, True), rec(b, True)])])
+                else:
+                    r = self.junction(OR, [self.junction(AND, [rec(a, False), rec(b, True)]),
+                                           self.junction(AND, [rec(a, True), rec(b, False)])])
+            elif isinstance(f, Next):
+                r = self.unary(NEXT, rec(f.operand, neg))
+            elif isinstance(f, Eventually):
+                r = self.unary(ALW if neg else EV, rec(f.operand, neg))
+            elif isinstance(f, Always):
+                r = self.unary(EV if neg else ALW, rec(f.operand, neg))
+            elif isinstance(f, (Until, Release, WeakUntil, StrongRelease)):
+                kind = {Until: UNTIL, Release: REL, WeakUntil: WUNTIL, StrongRelease: SREL}[type(f)]
+                if neg:
+                    kind = {UNTIL: REL, REL: UNTIL, WUNTIL: SREL, SREL: WUNTIL}[kind]
+                r = self.binary(kind, rec(f.left, neg), rec(f.right, neg))
             else:
-                msg = (f"{_text(source)} is not safe: its negation contains {_text(h)} "
-                       f"(operator {h.symbol}), so the formula uses a guarantee operator "
-                       f"(safe formulas in negation normal form use only X, G, R, W); "
-                       f"use prefixes='good' for co-safe formulas")
-            raise FormulaClassError(msg, subformula=h, operator=h.symbol)
+                raise TypeError(f"not a formula: {f!r}")
+            memo[key] = r
+            return r
+
+        return rec(f, neg)
+
+    def to_formula(self, i: int) -> Formula:
+        """The node ``i`` as a Formula (for messages)."""
+        kind, a, b = self.node[i]
+        if kind == CONST:
+            return TRUE if a else FALSE
+        if kind == LIT:
+            return Atom(a) if b else Not(Atom(a))
+        if kind in (AND, OR):
+            return (and_ if kind == AND else or_)(*[self.to_formula(g) for g in a])
+        cls = {NEXT: Next, EV: Eventually, ALW: Always, UNTIL: Until, REL: Release,
+               WUNTIL: WeakUntil, SREL: StrongRelease}[kind]
+        if kind in (NEXT, EV, ALW):
+            return cls(self.to_formula(a))
+        return cls(self.to_formula(a), self.to_formula(b))
+
+    def first_safety_node(self, root: int) -> int | None:
+        """The first node (pre-order) with a G, R or W operator, or None."""
+        stack, seen = [root], set()
+        node = self.node
+        while stack:
+            i = stack.pop()
+            if i in seen:
+                continue
+            seen.add(i)
+            kind, a, b = node[i]
+            if kind in _SAFETY_KINDS:
+                return i
+            if kind in (AND, OR):
+                stack.extend(reversed(a))
+            elif kind in (NEXT, EV):
+                stack.append(a)
+            elif kind in (UNTIL, SREL):
+                stack.append(b)
+                stack.append(a)
+        return None
 
 
-def _prepare(formula: Formula | str, prefixes: str) -> tuple[Formula, Formula]:
-    """(source formula, guarantee NNF whose good prefixes are wanted)."""
+def _first_offender(f: Formula, prefixes: str) -> Formula | None:
+    """First subformula whose operator, at its polarity, is outside the required class.
+
+    Decided on the formula as written (before any constant folding), like
+    :mod:`ltlplan.logic.classes`: a co-safe formula must not use ``G``, ``R``,
+    ``W`` in its negation normal form, a safe one must not use ``F``, ``U``, ``M``.
+    """
+    want_guarantee_only = prefixes == "good"
+    stack: list[tuple[Formula, int]] = [(f, 1)]  # polarity bits: 1 positive, 2 negative
+    while stack:
+        g, pol = stack.pop()
+        if isinstance(g, (Const, Atom)):
+            continue
+        if isinstance(g, Not):
+            stack.append((g.operand, ((pol & 1) << 1) | ((pol & 2) >> 1)))
+            continue
+        if isinstance(g, (And, Or)):
+            stack.extend((h, pol) for h in reversed(g.operands))
+            continue
+        if isinstance(g, Implies):
+            stack.append((g.right, pol))
+            stack.append((g.left, ((pol & 1) << 1) | ((pol & 2) >> 1)))
+            continue
+        if isinstance(g, (Equiv, Xor)):
+            stack.append((g.right, 3))
+            stack.append((g.left, 3))
+            continue
+        if isinstance(g, Next):
+            stack.append((g.operand, pol))
+            continue
+        guarantee_pos = isinstance(g, (Eventually, Until, StrongRelease))
+        # the operator is a guarantee operator at positive polarity, a safety one negated
+        kinds = set()
+        if pol & 1:
+            kinds.add("guarantee" if guarantee_pos else "safety")
+        if pol & 2:
+            kinds.add("safety" if guarantee_pos else "guarantee")
+        if ("safety" if want_guarantee_only else "guarantee") in kinds:
+            return g
+        stack.extend((h, pol) for h in reversed(g.children))
+    return None
+
+
+def _class_error(f: Formula, bad: Formula, prefixes: str) -> FormulaClassError:
+    try:  # the logic stage's check gives the best messages (with columns)
+        from ..logic import classes as _classes
+        (_classes.require_cosafe if prefixes == "good" else _classes.require_safe)(f)
+    except FormulaClassError as exc:
+        return exc
+    except ImportError:  # pragma: no cover - depends on the logic stage
+        pass
+    if prefixes == "good":
+        msg = (f"`{_text(bad)}` is not allowed in the co-safe part: it uses a safety operator "
+               f"(co-safe formulas in negation normal form use only X, F, U, M); "
+               f"use prefixes='bad' for safety formulas")
+    else:
+        msg = (f"`{_text(bad)}` is not allowed in the safe part: it uses a guarantee operator "
+               f"(safe formulas in negation normal form use only X, G, R, W); "
+               f"use prefixes='good' for co-safe formulas")
+    return FormulaClassError(msg, subformula=bad, operator=bad.symbol)
+
+
+def _prepare(formula: Formula | str, prefixes: str) -> tuple[Formula, _Table, int]:
+    """(source formula, node table, root of the guarantee NNF whose good prefixes are wanted)."""
     if prefixes not in _PREFIXES:
         raise ValueError(f"prefixes must be one of {_PREFIXES!r}, not {prefixes!r}")
     if isinstance(formula, str):
@@ -212,16 +324,15 @@ def _prepare(formula: Formula | str, prefixes: str) -> tuple[Formula, Formula]:
         formula = parse(formula)
     if not isinstance(formula, Formula):
         raise TypeError(f"formula must be a Formula or a string, not {type(formula).__name__}")
-    try:
-        from ..logic import classes as _classes
-    except ImportError:  # pragma: no cover - depends on the logic stage
-        _classes = None
-    if _classes is not None:
-        # the logic stage's check gives the best messages (with columns)
-        (_classes.require_cosafe if prefixes == "good" else _classes.require_safe)(formula)
-    g = _nnf(formula, neg=(prefixes == "bad"))
-    _check_guarantee(g, formula, prefixes)
-    return formula, g
+    bad = _first_offender(formula, prefixes)
+    if bad is not None:
+        raise _class_error(formula, bad, prefixes)
+    table = _Table()
+    root = table.nnf(formula, neg=(prefixes == "bad"))
+    left = table.first_safety_node(root)
+    if left is not None:  # pragma: no cover - excluded by _first_offender
+        raise _class_error(formula, table.to_formula(left), prefixes)
+    return formula, table, root
 
 
 def _natural_key(name: str) -> tuple:
@@ -233,97 +344,260 @@ def _natural_key(name: str) -> tuple:
 # =========================================================================================
 # progression
 # =========================================================================================
-class _Progression:
-    """Symbolic formula progression; states are ROBDDs over obligation variables."""
+class _Implications:
+    """Sufficient syntactic implication between NNF nodes (after Somenzi and Bloem, 2000).
 
-    def __init__(self, order: list[str], bdd: BDD) -> None:
+    ``implies(a, b)`` True means ``a -> b`` is valid; False means "not known".
+    """
+
+    def __init__(self, table: _Table) -> None:
+        self.node = table.node
+        self._memo: dict[tuple[int, int], bool] = {}
+
+    def implies(self, a: int, b: int) -> bool:
+        if a == b or b == _TRUE_ID or a == _FALSE_ID:
+            return True
+        if a == _TRUE_ID or b == _FALSE_ID:
+            return False
+        key = (a, b)
+        hit = self._memo.get(key)
+        if hit is not None:
+            return hit
+        self._memo[key] = False  # cycles cannot occur on a DAG, but be safe
+        r = self._implies(a, b)
+        self._memo[key] = r
+        return r
+
+    def _implies(self, a: int, b: int) -> bool:
+        node, imp = self.node, self.implies
+        ka, a1, a2 = node[a]
+        kb, b1, b2 = node[b]
+        if ka == OR:
+            return all(imp(x, b) for x in a1)
+        if kb == AND:
+            return all(imp(a, y) for y in b1)
+        if ka == AND and any(imp(x, b) for x in a1):
+            return True
+        if kb == OR and any(imp(a, y) for y in b1):
+            return True
+        if ka == UNTIL and imp(a1, b) and imp(a2, b):  # a1 U a2 holds now: a1 or a2 does
+            return True
+        if ka == SREL and imp(a2, b):  # a1 M a2: a2 holds now
+            return True
+        if kb == EV:
+            if imp(a, b1):
+                return True
+            if ka == EV and imp(a1, b):  # F a1 -> F F b1
+                return True
+            if ka == UNTIL and imp(a2, b):  # a1 U a2 -> F a2 -> F b1
+                return True
+            if ka == SREL and imp(a2, b):
+                return True
+            if ka == NEXT and imp(a1, b):  # X a1 -> X F b1 -> F b1
+                return True
+        if kb == UNTIL:
+            if imp(a, b2):
+                return True
+            if ka == UNTIL and imp(a1, b1) and imp(a2, b2):
+                return True
+            if ka == SREL and imp(a1, b2) and imp(a2, b2):  # hmm: a2 now and (a1 & a2) later
+                return False
+        if kb == SREL:
+            if imp(a, b1) and imp(a, b2):  # b1 & b2 now
+                return True
+            if ka == SREL and imp(a1, b1) and imp(a2, b2):
+                return True
+        if kb == NEXT and ka == NEXT:
+            return imp(a1, b1)
+        return False
+
+
+class _Progression:
+    """Symbolic formula progression; states are ROBDDs over obligation variables.
+
+    States are kept canonical up to propositional equivalence *and* the known
+    implications between temporal obligations (``F(p1 & F p2) -> F p2``,
+    ``b -> a U b``, ...): every next obligation ``y`` is written as its
+    closure ``cl(y) = y | x1 | x2 | ...`` over the obligations ``xi`` known to
+    imply it.  A state ``f`` is then stored as ``f o cl``, which is equal for
+    two states exactly when they agree on every valuation consistent with the
+    implications.  Without this, ``p1 U (p2 U ... U pn)`` has ``2**n``
+    propositionally distinct successors (one disjunction per subset of the
+    true atoms) although they are equivalent to ``n``.
+    """
+
+    def __init__(self, table: _Table, root: int, order: list[str], bdd: BDD) -> None:
+        self.t = table
         self.b = bdd
         self.m = len(order)
         self.atom_level = {a: i for i, a in enumerate(order)}
-        self.var_of: dict[Formula, int] = {}
-        self.formula_of: list[Formula] = []
+        self.var_of: dict[int, int] = {}
+        self.formula_of: list[int] = []
         self.monotone: list[bool] = []
         self.expansion: dict[int, int] = {}
-        self._obl: dict[Formula, int] = {}
-        self._exp: dict[Formula, int] = {}
+        self._obl: dict[int, int] = {}
+        self._exp: dict[int, int] = {}
         self._comp: dict[int, int] = {}
+        self._closure: dict[int, int] = {}
+        self._declare(root)
+        self._implied_by = self._implication_closure()
 
-    def var(self, f: Formula) -> int:
-        """The BDD of the obligation variable ``f``."""
+    def _declare(self, root: int) -> None:
+        """Create the obligation variables in depth-first order (a good BDD order)."""
+        node = self.t.node
+        stack, seen = [root], set()
+        self.temporal_nodes: list[int] = []
+        while stack:
+            i = stack.pop()
+            if i in seen:
+                continue
+            seen.add(i)
+            kind, a, c = node[i]
+            if kind == LIT:
+                self.var(self.t.lit(a, True))
+            elif kind in (AND, OR):
+                stack.extend(reversed(a))
+            elif kind in (NEXT, EV):
+                self.temporal_nodes.append(i)
+                self.var(i)
+                stack.append(a)
+            elif kind in (UNTIL, SREL):
+                self.temporal_nodes.append(i)
+                self.var(i)
+                stack.append(c)
+                stack.append(a)
+
+    def _implication_closure(self) -> dict[int, list[int]]:
+        """For each temporal obligation, the others known to imply it (transitively closed)."""
+        imp = _Implications(self.t)
+        temporal = self.temporal_nodes
+        atoms = {i: self._atoms(i) for i in temporal}
+        direct: dict[int, list[int]] = {y: [] for y in temporal}
+        for y in temporal:
+            ay = atoms[y]
+            for x in temporal:
+                # a syntactic implication bottoms out in a shared subformula: skip disjoint atoms
+                if x != y and not ay.isdisjoint(atoms[x]) and imp.implies(x, y):
+                    direct[y].append(x)
+        closed: dict[int, list[int]] = {}
+        for y in temporal:
+            seen = {y}
+            stack = list(direct[y])
+            while stack:
+                x = stack.pop()
+                if x not in seen:
+                    seen.add(x)
+                    stack.extend(direct[x])
+            seen.discard(y)
+            closed[y] = sorted(seen, key=self.var_of.__getitem__)
+        return closed
+
+    def _atoms(self, i: int, _memo: dict | None = None) -> frozenset:
+        memo = self.__dict__.setdefault("_atom_memo", {})
+        hit = memo.get(i)
+        if hit is not None:
+            return hit
+        kind, a, c = self.t.node[i]
+        if kind == CONST:
+            r = frozenset()
+        elif kind == LIT:
+            r = frozenset((a,))
+        elif kind in (AND, OR):
+            r = frozenset().union(*(self._atoms(g) for g in a))
+        elif kind in (NEXT, EV, ALW):
+            r = self._atoms(a)
+        else:
+            r = self._atoms(a) | self._atoms(c)
+        memo[i] = r
+        return r
+
+    def var(self, f: int) -> int:
+        """The BDD of the obligation variable ``f`` (a positive literal or a temporal node)."""
         lv = self.var_of.get(f)
         if lv is None:
             lv = self.var_of[f] = self.m + len(self.formula_of)
             self.formula_of.append(f)
-            self.monotone.append(not isinstance(f, Atom))
+            self.monotone.append(self.t.node[f][0] != LIT)
         return self.b.mk(lv, 0, 1)
 
-    def obl(self, f: Formula) -> int:
-        """``f`` as a Boolean function of obligation variables (holding now)."""
+    def closure(self, f: int) -> int:
+        """``cl(f)``: the obligation ``f`` or any obligation known to imply it."""
+        r = self._closure.get(f)
+        if r is None:
+            b = self.b
+            r = self.var(f)
+            for x in self._implied_by.get(f, ()):
+                r = b.or_(r, self.var(x))
+            self._closure[f] = r
+        return r
+
+    def obl(self, f: int) -> int:
+        """``f`` as a Boolean function of obligation closures (holding now)."""
         r = self._obl.get(f)
         if r is not None:
             return r
         b = self.b
-        if isinstance(f, Const):
-            r = 1 if f.value else 0
-        elif isinstance(f, Atom):
-            r = self.var(f)
-        elif isinstance(f, Not):
-            r = b.not_(self.var(f.operand))
-        elif isinstance(f, And):
+        kind, a, c = self.t.node[f]
+        if kind == CONST:
+            r = 1 if a else 0
+        elif kind == LIT:
+            v = self.var(self.t.lit(a, True))
+            r = v if c else b.not_(v)
+        elif kind == AND:
             r = 1
-            for g in f.operands:
+            for g in a:
                 r = b.and_(r, self.obl(g))
-        elif isinstance(f, Or):
+        elif kind == OR:
             r = 0
-            for g in f.operands:
+            for g in a:
                 r = b.or_(r, self.obl(g))
         else:
-            r = self.var(f)
+            r = self.closure(f)
         self._obl[f] = r
         return r
 
-    def exp(self, f: Formula) -> int:
+    def exp(self, f: int) -> int:
         """One-step unfolding of ``f``: a function of the current atoms and next obligations."""
         r = self._exp.get(f)
         if r is not None:
             return r
         b = self.b
-        if isinstance(f, Const):
-            r = 1 if f.value else 0
-        elif isinstance(f, Atom):
-            r = b.mk(self.atom_level[f.name], 0, 1)
-        elif isinstance(f, Not):
-            r = b.mk(self.atom_level[f.operand.name], 1, 0)
-        elif isinstance(f, And):
+        kind, a, c = self.t.node[f]
+        if kind == CONST:
+            r = 1 if a else 0
+        elif kind == LIT:
+            lv = self.atom_level[a]
+            r = b.mk(lv, 0, 1) if c else b.mk(lv, 1, 0)
+        elif kind == AND:
             r = 1
-            for g in f.operands:
+            for g in a:
                 r = b.and_(r, self.exp(g))
-        elif isinstance(f, Or):
+        elif kind == OR:
             r = 0
-            for g in f.operands:
+            for g in a:
                 r = b.or_(r, self.exp(g))
-        elif isinstance(f, Next):
-            r = self.obl(f.operand)
-        elif isinstance(f, Eventually):
-            r = b.or_(self.exp(f.operand), self.var(f))
-        elif isinstance(f, Until):
-            r = b.or_(self.exp(f.right), b.and_(self.exp(f.left), self.var(f)))
-        elif isinstance(f, StrongRelease):
-            r = b.and_(self.exp(f.right), b.or_(self.exp(f.left), self.var(f)))
-        else:  # pragma: no cover - excluded by _check_guarantee
-            raise AssertionError(f"unexpected operator {f!r}")
+        elif kind == NEXT:
+            r = self.obl(a)
+        elif kind == EV:
+            r = b.or_(self.exp(a), self.closure(f))
+        elif kind == UNTIL:
+            r = b.or_(self.exp(c), b.and_(self.exp(a), self.closure(f)))
+        elif kind == SREL:
+            r = b.and_(self.exp(c), b.or_(self.exp(a), self.closure(f)))
+        else:  # pragma: no cover - excluded by the class check
+            raise AssertionError(f"unexpected operator {kind}")
         self._exp[f] = r
         return r
 
     def successor_diagram(self, state: int) -> int:
         """Substitute every obligation of ``state`` by its unfolding (simultaneously)."""
+        if state < 2:
+            return state
         comp = self._comp
         hit = comp.get(state)
         if hit is not None:
             return hit
         b = self.b
-        if state < 2:
-            return state
         lv = b.level[state]
         k = lv - self.m
         e = self.expansion.get(lv)
@@ -345,13 +619,13 @@ class _Graph:
     __slots__ = ("bdd", "m", "states", "roots", "succ", "accepting")
 
 
-def _explore(g: Formula, order: list[str], max_states: int) -> _Graph:
+def _explore(table: _Table, root: int, order: list[str], max_states: int) -> _Graph:
     node_limit = 10 * max_states + 100_000
     b = BDD(node_limit=node_limit)
     b.limit_hint = max_states
-    prog = _Progression(order, b)
+    prog = _Progression(table, root, order, b)
     m = prog.m
-    init = prog.obl(g)
+    init = prog.obl(root)
     index = {init: 0}
     states = [init]
     roots: list[int] = []
@@ -395,7 +669,7 @@ def _explore(g: Formula, order: list[str], max_states: int) -> _Graph:
     return graph
 
 
-def _accepting(states: list[int], succ: list[list[int]]) -> list[bool]:
+def _accepting(states: list[int], succ: list[list[int]], true_state: int = 1) -> list[bool]:
     """Least fixpoint: accepting iff every successor is accepting, from the ``true`` state."""
     n = len(states)
     acc = [False] * n
@@ -404,7 +678,7 @@ def _accepting(states: list[int], succ: list[list[int]]) -> list[bool]:
     for q, out in enumerate(succ):
         for s in out:
             preds[s].append(q)
-    queue = [q for q in range(n) if states[q] == 1]
+    queue = [q for q in range(n) if states[q] == true_state]
     for q in queue:
         acc[q] = True
     while queue:
@@ -668,13 +942,13 @@ def translate(formula: Formula | str, *, prefixes: str = "good",
     """
     if not isinstance(max_states, int) or max_states < 1:
         raise ValueError(f"max_states must be a positive integer, not {max_states!r}")
-    source, g = _prepare(formula, prefixes)
+    source, table, root = _prepare(formula, prefixes)
     atoms = sorted({h.name for h in iter_subformulas(source) if isinstance(h, Atom)})
     order = sorted(atoms, key=_natural_key)
     old_limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(old_limit, 20_000))
     try:
-        graph = _explore(g, order, max_states)
+        graph = _explore(table, root, order, max_states)
         nodes, roots = _flatten(graph)
         del graph.bdd
         block = _fingerprint_blocks(nodes, roots, graph.accepting, len(order))
