@@ -586,6 +586,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
     G.add_node(start_node)
     frontier = [start_node]
     seen = {start_node}
+    not_producible: set = set()  # letters dropped: their predicates never hold together
     while frontier:
         u = frontier.pop()
         q, s, ctx, prev = u
@@ -609,6 +610,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             else:
                 r = stage_edge(q, s, ctx, a)
                 if r is None:
+                    not_producible.add(a)
                     continue
                 w, goal, ctx2, i = r
                 kind = "stage"
@@ -627,19 +629,23 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
     dist = nx.single_source_dijkstra_path_length(G.reverse(copy=False), _SINK, weight="weight") \
         if _SINK in G else {}
     if start_node not in dist:
-        hint = ""
-        if S is not None:
-            reach_free = _live_states(C, stepC, letters)
-            if q_init in reach_free:
-                hint = (f"; the co-safe part alone could be satisfied: the safe formula "
-                        f"{spec.safe_text} blocks every path")
+        causes = []
+        if q_init in live:  # the co-safe automaton alone could accept over these letters
+            if not_producible:
+                shown = ", ".join(format_letter(a) for a in sorted(not_producible, key=letter_key)[:8])
+                causes.append(f"the letters {shown} were dropped because their predicates do not "
+                              f"hold together anywhere on the horizon ({sim.horizon:g} s)")
+            if S is not None:
+                causes.append(f"the safe formula {spec.safe_text} blocks the other paths (or "
+                              "leaves no letter to hold after acceptance)")
+        hint = ("; " + " and ".join(causes)) if causes else ""
         raise NoAcceptingPathError(
             f"no accepting path: the co-safe formula {spec.cosafe_text} cannot be satisfied from "
             f"state {q_init!r} with the letters the workspace can produce{hint}; {allowed_text()}",
             allowed_letters=letters)
 
-    def tol(d: float) -> float:
-        return 1e-9 * max(1.0, abs(d))
+    def tol(d: float) -> float:  # far below STAY_COST relative to any path length
+        return 1e-11 * max(1.0, abs(d))
 
     hops: dict = {_SINK: 0}
     for u in sorted(dist, key=lambda v: dist[v]):
@@ -665,8 +671,12 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
                     key = (stg + hops[v], letter_key(e["letter"]), _skey(v[0]), _skey(v[1]),
                            _ctx_key(v[2]))
                 cands.append((key, v))
-        cands.sort(key=lambda c: c[0])
-        v = cands[0][1]
+        if cands:
+            cands.sort(key=lambda c: c[0])
+            v = cands[0][1]
+        else:  # pragma: no cover - rounding left no tight edge: take the best one
+            v = min((x for x in G.successors(u) if x in dist),
+                    key=lambda x: G.edges[u, x]["weight"] + dist[x])
         walk.append((u, v, G.edges[u, v]))
         u = v
 

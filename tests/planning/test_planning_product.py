@@ -158,7 +158,7 @@ def test_no_accepting_path_lists_the_letters(paper):
 
 
 def test_safe_formula_that_blocks_every_path():
-    with pytest.raises(NoAcceptingPathError, match="blocks every path"):
+    with pytest.raises(NoAcceptingPathError, match="safe formula G p3 & G !p2 blocks"):
         ltlplan.plan(paper_mission(safe="G p3 & G !p2"))
 
 
@@ -218,7 +218,8 @@ def test_letter_not_producible_is_not_planned():
     # the sweep (radius 4) never passes within eps of the charger: {search, charge} is not a
     # letter the workspace produces, so F(search & charge) has no plan
     m = rescue_mission(cosafe="F(search & charge)", safe=None)
-    with pytest.raises(NoAcceptingPathError):
+    with pytest.raises(NoAcceptingPathError, match=r"letters \{charge, search\}.* do not hold "
+                                                   "together"):
         ltlplan.plan(m)
 
 
