@@ -53,8 +53,8 @@ controller:
   name: barrier-actor-critic
   params:
     Q: 800                          # the paper: Q = 800 I
-    # OURS, placeholders until the controller team reports tuned values:
-    # input_bound (lambda): 5, discount (gamma): 0.1, gamma1: 1, beta: 0.5
+    # everything else: the controller's defaults (input_bound = lambda, discount = gamma,
+    # gamma1, beta, learning rates...), OURS until the controller team reports tuned values
 
 simulation:                         # OURS
   stage_time: 60

@@ -39,7 +39,6 @@ import inspect
 import math
 import os
 import re
-import warnings
 from types import MappingProxyType
 from typing import Any
 
@@ -122,7 +121,7 @@ class _Builder:
         try:
             return evaluate_constant(text, self.params)
         except ExpressionError as exc:
-            raise self._expr_error(key, exc, "invalid number") from None
+            raise self._expr_error(key, exc, "expected a number or a constant expression") from None
 
     def _expr_error(self, key: str, exc: ExpressionError, what: str = "invalid expression") -> MissionError:
         offset = getattr(exc, "offset", max(0, exc.column - 1))
@@ -222,7 +221,7 @@ class _Builder:
         n, m = len(states), len(inputs)
         f_entries = spec["f"]
         if len(f_entries) != n:
-            raise self.error("system.f", f"f has {len(f_entries)} entries but there are {n} states "
+            raise self.error("system.f", f"f has {_count(len(f_entries), 'entry')} but there are {_count(n, 'state')} "
                                          f"({', '.join(states)})")
         g = spec["g"]
         if g and not isinstance(g[0], list):  # flat list: one input
@@ -236,13 +235,13 @@ class _Builder:
             rows = g
             flat_keys = [child_path(child_path("system.g", i), j) for i, r in enumerate(g) for j in range(len(r))]
         if len(rows) != n:
-            raise self.error("system.g", f"g has {len(rows)} rows but there are {n} states; "
-                                         f"write {n} rows of {m} entries (one per input)")
+            raise self.error("system.g", f"g has {_count(len(rows), 'row')} but there are {_count(n, 'state')}; "
+                                         f"write {n} rows of {_count(m, 'entry')} (one per input)")
         for i, r in enumerate(rows):
             if len(r) != m:
                 raise self.error(child_path("system.g", i),
-                                 f"row {i} of g has {len(r)} entries but there are {m} inputs "
-                                 f"({', '.join(inputs)})")
+                                 f"row {i} of g has {_count(len(r), 'entry')} but there "
+                                 f"{'is' if m == 1 else 'are'} {_count(m, 'input')} ({', '.join(inputs)})")
         f_nodes = self._parse_entries(f_entries, states, "system.f")
         g_nodes = []
         for k, e in zip(flat_keys, [e for r in rows for e in r]):
@@ -372,7 +371,7 @@ class _Builder:
         for i, row in enumerate(rows):
             if c is not None and len(row) != c or len(row) != len(rows[0]):
                 want = c if c is not None else len(rows[0])
-                raise self.error(child_path(key, i), f"row {i} of {what} has {len(row)} entries, "
+                raise self.error(child_path(key, i), f"row {i} of {what} has {_count(len(row), 'entry')}, "
                                                      f"expected {want}")
         return np.array(rows, dtype=float)
 
@@ -406,7 +405,7 @@ class _Builder:
         key = f"trajectories.{name}"
         h = spec["h"]
         if len(h) != self.n:
-            raise self.error(f"{key}.h", f"h has {len(h)} entries but z has the state dimension {self.n} "
+            raise self.error(f"{key}.h", f"h has {_count(len(h), 'entry')} but z has the state dimension {self.n} "
                                          f"({', '.join(self.names)})")
         nodes = self._parse_entries(h, self.names, f"{key}.h")
         hc = compile_array(nodes, (self.n,), self.names)
@@ -505,7 +504,8 @@ class _Builder:
             lo, hi = spec["lower"], spec["upper"]
             for bname, b in (("lower", lo), ("upper", hi)):
                 if len(b) != k_rows:
-                    raise self.error(f"{key}.{bname}", f"{bname} has {len(b)} entries but A has {k_rows} rows")
+                    raise self.error(f"{key}.{bname}", f"{bname} has {_count(len(b), 'entry')} but A has "
+                                                       f"{_count(k_rows, 'row')}")
             labels = [f"{name} row {i}" for i in range(k_rows)]
             norms = np.linalg.norm(Araw, axis=1)
             for i in range(k_rows):
@@ -525,10 +525,7 @@ class _Builder:
         try:
             return Polytope(A, lo, hi, names=labels)
         except ControllerError as exc:
-            msg = str(exc)
-            if "interior" in msg:
-                msg = f"empty interior: {msg}"
-            raise self.error(key, msg) from None
+            raise self.error(key, str(exc)) from None
 
     # ------------------------------------------------------------------ predicates
     def _predicate(self, name: str, spec: dict, trajectories: dict, regions: dict):
@@ -585,7 +582,12 @@ class _Builder:
                 offset = None
                 if exc.column is not None:
                     offset = _offset(text, exc.line or 1, exc.column)
-                raise self.error(key, str(exc), offset=offset) from None
+                    span = getattr(exc.subformula, "span", None)
+                    length = max(1, span.end - span.start) if span is not None else 1
+                    caret = f"\n    {_one_line(text)}\n    {' ' * offset}{'^' * length}"
+                else:
+                    caret = ""
+                raise self.error(key, f"{exc}{caret}", offset=offset) from None
 
         cosafe_text = spec["cosafe"]
         cosafe = self._formula(cosafe_text, "specification.cosafe", predicates, "co-safe")
@@ -642,14 +644,8 @@ class _Builder:
             return ControllerSpec(name=name, params=MappingProxyType(_freeze(params)))
         try:
             cls = get(name)
-        except (LtlplanError, KeyError, ValueError) as exc:
+        except (LtlplanError, KeyError, ValueError):
             names = list(available())
-            if name == S.DEFAULT_CONTROLLER and name not in names:
-                # the default controller's module is not installed (yet): keep the parameters
-                # unvalidated; they are checked when the controller is built
-                warnings.warn(f"controller `{name}` is not available; its parameters are not checked",
-                              RuntimeWarning, stacklevel=2)
-                return ControllerSpec(name=name, params=MappingProxyType(_freeze(params)))
             raise self.error("controller.name", f"unknown controller `{name}`; available: {', '.join(names)}",
                              hint=_closest(name, names)) from None
         try:
@@ -707,6 +703,11 @@ def _offset(text: str, line: int, column: int) -> int:
     lines = text.split("\n")
     line = max(1, min(line, len(lines)))
     return sum(len(s) + 1 for s in lines[: line - 1]) + max(0, column - 1)
+
+
+def _count(k: int, word: str) -> str:
+    plural = word[:-1] + "ies" if word.endswith("y") else word + "s"
+    return f"{k} {word if k == 1 else plural}"
 
 
 def _one_line(text: str) -> str:

@@ -135,6 +135,8 @@ class Mission:
     locations : mapping str -> (line, column)
         Where each key path (``predicates.p1.epsilon``) stands in the file (1-based), so that
         later stages can point at the source of a problem.
+    description : str or None
+        Free text from the file's ``description`` key.
     """
 
     name: str
@@ -148,6 +150,7 @@ class Mission:
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
     path: str | None = None
     locations: Mapping[str, tuple[int, int]] = field(default_factory=lambda: MappingProxyType({}))
+    description: str | None = None
 
     def __post_init__(self) -> None:
         x0 = np.array(self.initial_state, dtype=float)

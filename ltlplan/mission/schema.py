@@ -448,8 +448,8 @@ def _check_record(value: Any, spec: Record, key: str, number) -> dict:
             out[name] = check(value[name], fld.type, child_path(key, name), number)
         elif fld.required:
             where = f" in `{key}`" if key else ""
-            raise SchemaViolation(f"missing key `{name}`{where}", key,
-                                  hint=fld.doc or None)
+            what = f" ({fld.doc[0].lower()}{fld.doc[1:].rstrip('.')})" if fld.doc else ""
+            raise SchemaViolation(f"missing key `{name}`{where}{what}", key)
         else:
             default = fld.default
             out[name] = dict(default) if isinstance(default, dict) else (

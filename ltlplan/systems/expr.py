@@ -571,7 +571,11 @@ def parse_expression(text: str, names: Sequence[str] = (), params: Mapping[str, 
 
 
 def _suggest(word: str, options) -> str | None:
-    close = difflib.get_close_matches(word, sorted(options), n=1, cutoff=0.6)
+    prefixed = sorted((o for o in options if len(o) >= 2 and (word.startswith(o) or o.startswith(word))),
+                      key=lambda o: (-len(o), o))
+    if prefixed:
+        return f"did you mean `{prefixed[0]}`?"
+    close = difflib.get_close_matches(word, sorted(options), n=1, cutoff=0.5)
     return f"did you mean `{close[0]}`?" if close else None
 
 

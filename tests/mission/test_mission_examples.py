@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pathlib
-import warnings
 
 import numpy as np
 import pytest
@@ -15,9 +14,7 @@ MISSIONS = sorted((pathlib.Path(__file__).resolve().parents[2] / "missions").glo
 
 
 def _load(path):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # controller not registered yet
-        return ltlplan.load_mission(path)
+    return ltlplan.load_mission(path)
 
 
 def test_missions_found():
