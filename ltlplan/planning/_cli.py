@@ -28,7 +28,8 @@ def register(subparsers) -> None:
         description="Translate the mission's formulas, search the cheapest accepting path over "
                     "the letters the workspace can produce, and print it as stages.")
     p.add_argument("mission", help="mission file (YAML)")
-    p.add_argument("--json", metavar="FILE", help="also write the plan as JSON to FILE ('-': stdout)")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the plan as JSON to FILE ('-': only the JSON, on stdout)")
     p.set_defaults(handler=_handle)
 
 
@@ -96,15 +97,14 @@ def _handle(args: argparse.Namespace) -> int:
 
     mission = load_mission(args.mission)
     result = make_plan(mission)
+    if args.json == "-":  # JSON only, so that stdout stays machine-readable
+        sys.stdout.write(result.to_json() + "\n")
+        return 0
     print(format_plan(result))
     if args.json:
-        text = result.to_json()
-        if args.json == "-":
-            sys.stdout.write(text + "\n")
-        else:
-            try:
-                with open(args.json, "w", encoding="utf-8") as fh:
-                    fh.write(text + "\n")
-            except OSError as exc:
-                raise LtlplanError(f"cannot write the plan to {args.json}: {exc}") from None
+        try:
+            with open(args.json, "w", encoding="utf-8") as fh:
+                fh.write(result.to_json() + "\n")
+        except OSError as exc:
+            raise LtlplanError(f"cannot write the plan to {args.json}: {exc}") from None
     return 0

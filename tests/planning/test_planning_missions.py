@@ -108,3 +108,15 @@ def test_cli_no_accepting_path_exit_code(tmp_path, capsys):
     assert main(["plan", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "no accepting path" in err and "allowed letters" in err and "Traceback" not in err
+
+
+def test_cli_json_on_stdout_and_warnings(tmp_path, capsys):
+    assert main(["plan", str(MISSIONS / "regulation.yaml"), "--json", "-"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [s["goal"] for s in d["stages"]] == ["at_first", "at_second"]
+    src = (MISSIONS / "paper_example.yaml").read_text()
+    withx = tmp_path / "with_x.yaml"
+    withx.write_text(src.replace('safe: "G p3"', 'safe: "G p3 & G(p1 -> X !p2)"'))
+    assert main(["plan", str(withx)]) == 0
+    out = capsys.readouterr().out
+    assert "warning: formula uses X" in out and "3 states, bad prefixes" in out
