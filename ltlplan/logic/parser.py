@@ -147,17 +147,12 @@ def _check_depth(depth: int, tok) -> None:
                            "hashing and printing formulas cannot overflow the Python stack")
 
 
+_ESCAPE = re.compile(r"\\(.)")
+
+
 def _quoted_name(tok) -> str:
-    body = tok.value[1:-1]
-    out, i = [], 0
-    while i < len(body):
-        c = body[i]
-        if c == "\\":
-            i += 1
-            c = body[i]
-        out.append(c)
-        i += 1
-    return "".join(out)
+    """The name inside a quoted atom: a backslash makes the next character literal."""
+    return _ESCAPE.sub(r"\1", tok.value[1:-1])
 
 
 def _upper_word_message(word: str, pos: int) -> _Refuse:
@@ -167,10 +162,18 @@ def _upper_word_message(word: str, pos: int) -> _Refuse:
         k += 1
     rest = word[k:]
     prefix = word[:k]
-    glued = (k >= 1 and _IDENT.match(rest) is not None and all(c in _UNARY_LETTERS for c in prefix))
-    # `Fgoal`, `GFp`, `Xq1`: operator letters glued to an atom (Spot reads them as F(goal) ...).
-    # A single letter followed by a vowel (`Goal`, `Fire`) reads as a capitalised name instead.
-    if glued and (k >= 2 or rest[0] not in "aeiouy"):
+    unary_prefix = k >= 1 and all(c in _UNARY_LETTERS for c in prefix)
+    if unary_prefix and not rest and k >= 2:  # `GF p`
+        spaced = " ".join(prefix)
+        return _Refuse(f"operators `{word}` written together: did you mean `{spaced}`?", pos,
+                       len(word), hint="hint: separate operators with spaces")
+    glued = unary_prefix and _IDENT.match(rest) is not None
+    # `Fgoal`, `GFp`, `Xq1`, `Fa`: operator letters glued to an atom (Spot reads them as
+    # F(goal) ...).  One letter followed by a lower-case word that starts with a vowel
+    # (`Goal`, `Fire`) reads as a capitalised name instead: reported as an upper-case atom.
+    capitalised = k == 1 and len(rest) >= 2 and rest.isalpha() and rest.islower() \
+        and rest[0] in "aeiouy"
+    if glued and not capitalised:
         spaced = " ".join(prefix) + " " + rest
         ops = f"operator `{prefix}`" if k == 1 else f"operators `{' '.join(prefix)}`"
         return _Refuse(f"{ops} glued to atom `{rest}`: "
@@ -352,6 +355,10 @@ class _Pos:
     def __init__(self, text: str):
         self.text = text
         self.starts = [0] + [m.end() for m in re.finditer("\n", text)]
+        # where end-of-input errors point: just past the end, or just past the last
+        # non-blank character when only blank lines follow it (so the caret has a line)
+        stripped = len(text.rstrip())
+        self.end = stripped if "\n" in text[stripped:] else len(text)
 
     def linecol(self, pos: int) -> tuple[int, int]:
         i = bisect.bisect_right(self.starts, pos) - 1
@@ -384,13 +391,15 @@ def _unexpected_token(exc, where: _Pos):
 
     tok = exc.token
     at_end = tok.type == "$END"
-    pos = len(where.text) if at_end else tok.start_pos
+    pos = where.end if at_end else tok.start_pos
     length = 1 if at_end else len(tok.value)
     found = "end of input" if at_end else _describe(tok)
     expected = _accepts(exc) or set(exc.expected)
     last, stack = _last_value(exc)
     last_tok = last if isinstance(last, Token) else None
 
+    if last_tok is not None and last_tok.type in ("UPPER_WORD", "BAD_NUMBER"):
+        tok = last_tok  # not reduced yet (`GF p`): the word is the real problem
     if tok.type == "UPPER_WORD":
         r = _upper_word_message(str(tok), tok.start_pos)
         return where.error(r.message, r.pos, r.length, r.hint)
@@ -500,7 +509,7 @@ def parse(text: str) -> Formula:
         raise TypeError(f"parse() expects a str, not {type(text).__name__}")
     where = _Pos(text)
     if not text.strip():
-        raise where.error("empty input: expected a formula", len(text))
+        raise where.error("empty input: expected a formula", where.end)
     from lark.exceptions import UnexpectedCharacters, UnexpectedToken
 
     try:

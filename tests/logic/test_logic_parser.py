@@ -355,3 +355,25 @@ def test_grammar_is_loaded_through_importlib_resources(monkeypatch):
         assert calls == ["ltlplan.grammar"]          # built once, then cached
     finally:
         parser_mod._lark.cache_clear()
+
+
+def test_caret_keeps_tabs_aligned():
+    e = _err("p\t&\t$")
+    assert str(e).splitlines()[1:] == ["  p\t&\t$", "   \t \t^"]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("GF p", "operators `GF` written together: did you mean `G F`?"),
+    ("Fa", "operator `F` glued to atom `a`: did you mean `F a`?"),
+    ("Fire", "atom `Fire` starts with an upper-case letter"),
+    ("p & 12 q", "`12` is not an atom"),
+    ("(Goal q)", "atom `Goal` starts with an upper-case letter"),
+    ("Up", "atom `Up` starts with an upper-case letter"),
+])
+def test_upper_case_words(text, message):
+    assert _err(text).reason.startswith(message)
+
+
+def test_trailing_blank_lines_do_not_move_the_end_of_input():
+    e = _err("p U\n  \n")
+    assert (e.line, e.column) == (1, 4)
