@@ -66,7 +66,10 @@ class LTLSyntaxError(LtlplanError, ValueError):
         if len(src) > 120:
             start = max(0, self.column - 60)
             src = src[start:start + 120]
-        caret = " " * (self.column - 1 - start) + "^" * min(self.length, max(1, len(src) - (self.column - 1 - start)))
+        k = self.column - 1 - start
+        # keep tabs so that the caret lines up under the echoed line in a terminal
+        pad = "".join("\t" if c == "\t" else " " for c in src[:k]) + " " * max(0, k - len(src))
+        caret = pad + "^" * min(self.length, max(1, len(src) - k))
         msg = f"{self.reason} (line {self.line}, column {self.column})\n  {src}\n  {caret}"
         if self.hint:
             msg += f"\n{self.hint}"
