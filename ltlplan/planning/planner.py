@@ -520,6 +520,17 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             stepC(q, a) not in live or (stepS is not None and stepS(s, a) in bad) for a in with_it)
 
     goal_cache: dict = {}
+    along_cache: dict = {}
+
+    def distance_along(ctx: tuple, name: str) -> np.ndarray:
+        """Distance (T,) of the position ``ctx`` to the set where predicate ``name`` holds."""
+        key = (ctx, name)
+        if key not in along_cache:
+            P = position(ctx)["P"]
+            p = mission.predicates[name]
+            along_cache[key] = (track_distance(p, P, samples[p.trajectory]) if p.kind == "track"
+                                else region_distance(mission.regions[p.region], P))
+        return along_cache[key]
 
     def goal_cost(ctx: tuple, needed: frozenset, inside_stage: frozenset):
         """(distance, grid index, goal, next position) for making ``needed`` true from ``ctx``;
@@ -532,35 +543,41 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         insides = sorted(nm for nm in needed if mission.predicates[nm].kind == "inside")
         result = None
         if tracks:
-            g = mission.predicates[tracks[0]]
+            goal = tracks[0]
+            g = mission.predicates[goal]
             Z = samples[g.trajectory]
             cost = track_distance(g, P, Z)
-            others = [nm for nm in sorted(needed) if nm != tracks[0]]
-            if others:
-                # the run arrives near z(t): the others must hold within eps of it at that time
-                resid = np.zeros(T.size)
-                for nm in others:
-                    o = mission.predicates[nm]
-                    r = (track_distance(o, Z, samples[o.trajectory]) if o.kind == "track"
-                         else region_distance(mission.regions[o.region], Z))
+            # the run arrives near z(t): the others must hold within eps of it at that time
+            # (those that hold all along z anyway constrain nothing)
+            ctx_goal = ("track", goal)
+            resid = np.zeros(T.size)
+            for nm in sorted(needed - {goal}):
+                r = distance_along(ctx_goal, nm)
+                if r.max() > 0:
                     resid = np.maximum(resid, r)
+            if resid.max() == 0:
+                i = int(np.argmin(cost))
+                result = (float(cost[i]), i, goal, ctx_goal)
+            else:
                 ok = resid <= float(g.epsilon) * (1 + 1e-12)
                 if ok.any():
                     cost = np.where(ok, cost, np.inf)
                     i = int(np.argmin(cost))
-                    result = (float(cost[i]), i, tracks[0], ("at", tracks[0], i))
-            else:
-                i = int(np.argmin(cost))
-                result = (float(cost[i]), i, tracks[0], ("track", tracks[0]))
+                    result = (float(cost[i]), i, goal, ("at", goal, i))
         elif insides:
-            ctx2 = ("point", frozenset(insides), inside_stage)
-            if position(ctx2) is not None:
-                cost = np.zeros(T.size)
-                for nm in insides:
-                    cost = np.maximum(cost, region_distance(
-                        mission.regions[mission.predicates[nm].region], P))
-                i = int(np.argmin(cost))
-                result = (float(cost[i]), i, insides[0], ctx2)
+            # a region that already holds all along the position is no goal (e.g. the region
+            # kept by the previous reference, when the source state has no self-loop)
+            todo = [nm for nm in insides if distance_along(ctx, nm).max() > 0]
+            if not todo:
+                result = (0.0, 0, None, ctx)
+            else:
+                ctx2 = ("point", frozenset(insides), inside_stage)
+                if position(ctx2) is not None:
+                    cost = np.zeros(T.size)
+                    for nm in todo:
+                        cost = np.maximum(cost, distance_along(ctx, nm))
+                    i = int(np.argmin(cost))
+                    result = (float(cost[i]), i, todo[0], ctx2)
         else:
             result = (0.0, 0, None, ctx)
         goal_cache[key] = result

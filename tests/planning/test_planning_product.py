@@ -282,3 +282,14 @@ def test_planned_word_is_accepted_and_safe(cosafe, safe):
         assert all(a != b for a, b in zip(word, word[1:]))
     assert [st.index for st in p.stages] == list(range(1, len(p.stages) + 1))
     assert all(st.source != st.target for st in p.stages)
+
+
+def test_edge_that_needs_nothing_new_keeps_the_position():
+    # X F p1 & G p3: the first letter only has to be read ({p3} already holds at x0), so stage 1
+    # has no goal and keeps x0; stage 2 tracks z1
+    p = ltlplan.plan(paper_mission(cosafe="X F p1"))
+    s1, s2 = p.stages
+    assert (s1.goal, s1.trajectory, s1.letter) == (None, None, frozenset({"p3"}))
+    np.testing.assert_array_equal(s1.reference.sample(7.0), [1.0, -1.0])
+    assert (s2.goal, s2.trajectory) == ("p1", "z1")
+    assert any("stage 1 is complete at once" in w for w in p.warnings)
