@@ -60,15 +60,15 @@ def test_reference_crossing_avoid_set_is_a_violation(tmp_path):
     assert code == 1 and rep["reason"] == "violation"
     v = rep["violation"]
     assert v["automaton"] == "safe" and v["became_true"] == ["obs"]
-    # the state where it happened is in the obstacle (closed box) and the letter says so
-    assert 0.2 <= v["x"][0] <= 0.8 and -0.3 <= v["x"][1] <= 0.3
+    # the state where it happened is in the band (closed) and the letter says so
+    assert 0.3 <= v["x"][0] <= 0.6
     assert "obs" in v["letter"]
     assert "obs became true" in rep["verdict"]
     # the trace ends at the violation; the run never left the box (barrier) before
     tr = read_trace_csv(out / "trace.csv")
     assert tr["t"][-1] == pytest.approx(v["t"])
-    assert np.all(np.abs(np.c_[tr["x_x1"], tr["x_x2"]]) < 30)
-    # before the violation time the state was outside the obstacle at every sample
-    inside = (tr["x_x1"] >= 0.2) & (tr["x_x1"] <= 0.8) & (np.abs(tr["x_x2"]) <= 0.3)
+    assert np.all(np.abs(np.c_[tr["x_x1"], tr["x_x2"]]) < 5)
+    # before the violation time the state was outside the band at every sample
+    inside = (tr["x_x1"] >= 0.3) & (tr["x_x1"] <= 0.6)
     assert not inside[:-1].any() and inside[-1]
     assert (out / "control.png").stat().st_size > 10_000

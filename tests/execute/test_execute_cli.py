@@ -1,0 +1,99 @@
+"""The ``run`` command line: options, outputs, exit codes (real modules, small missions)."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import pytest
+
+import ltlplan.execute as ex
+from ltlplan._run_cli import ProgressLine, parse_override
+from ltlplan.cli import main
+from ltlplan.report import read_trace_csv
+
+HERE = Path(__file__).parent / "missions"
+QUICK = str(HERE / "replan_start_satisfies_second.yaml")
+
+
+def test_json_prints_the_report(tmp_path, capsys):
+    code = main([QUICK, "--out", str(tmp_path), "--json", "--no-plots"])
+    cap = capsys.readouterr()
+    rep = json.loads(cap.out)  # stdout is pure JSON
+    assert code == 0 and rep["satisfied"] is True
+    assert rep == json.loads((tmp_path / "report.json").read_text())
+    assert "SATISFIED" in cap.err  # the table and verdict went to stderr
+
+
+def test_table_and_verdict_on_stdout(tmp_path, capsys):
+    code = main(["run", QUICK, "--out", str(tmp_path), "--no-plots"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "final err (eps)" in out and "hold" in out
+    assert out.strip().splitlines()[-1].startswith("SATISFIED:")
+    assert not list(tmp_path.glob("*.png"))
+
+
+def test_quiet_prints_the_verdict_only(tmp_path, capsys):
+    code = main([QUICK, "--out", str(tmp_path), "--quiet", "--no-plots"])
+    out = capsys.readouterr().out
+    assert code == 0 and out.strip().count("\n") == 0 and out.startswith("SATISFIED")
+
+
+def test_plan_only_default_folder(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    code = main([QUICK, "--plan-only"])
+    assert code == 0
+    d = tmp_path / "ltlplan-out" / "replan_start_satisfies_second"
+    assert (d / "plan.json").exists() and (d / "automaton.hoa").read_text().startswith("HOA: v1")
+    assert (d / "automaton.dot").exists() and (d / "safe_automaton.hoa").exists()
+    assert not (d / "trace.csv").exists() and not (d / "report.json").exists()
+    plan = json.loads((d / "plan.json").read_text())
+    assert plan["stages"][0]["goal"] == "p1"
+
+
+@pytest.mark.parametrize("argv", [
+    ["does-not-exist.yaml"],
+    [QUICK, "--set", "simulation.no_such_key=1"],
+    [QUICK, "--set", "novalue"],
+])
+def test_bad_input_exits_2(argv, tmp_path, capsys):
+    assert main([*argv, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ltlplan: error:") and "Traceback" not in err
+
+
+def test_ctrl_c_exits_130_with_incomplete_report(tmp_path, monkeypatch, capsys):
+    real = ex._Monitor.__call__
+
+    def interrupting(self, t, x):
+        if t > 0.3:
+            raise KeyboardInterrupt
+        return real(self, t, x)
+
+    monkeypatch.setattr(ex._Monitor, "__call__", interrupting)
+    path = str(HERE / "unreachable_second_target.yaml")
+    code = main([path, "--out", str(tmp_path), "--no-plots"])
+    assert code == 130
+    rep = json.loads((tmp_path / "report.json").read_text())
+    assert rep["complete"] is False and rep["reason"] == "interrupted"
+    assert rep["verdict"].startswith("INTERRUPTED")
+    tr = read_trace_csv(tmp_path / "trace.csv")
+    assert 0.25 < tr["t"][-1] <= 0.3 + 1e-9  # the samples up to the interruption were kept
+    assert "INTERRUPTED" in capsys.readouterr().err
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_progress_line_and_overrides():
+    buf = io.StringIO()
+    line = ProgressLine(buf)
+    stage = type("S", (), {"source": 0, "target": 1, "goal": "p1"})()
+    line(ex.Progress(segment=1, phase="stage", stage=stage, t=1.5, t_segment=1.5, duration=60,
+                     checks=42, letter=frozenset({"p3"}), cosafe_state=0, safe_state=0))
+    text = buf.getvalue()
+    assert text.startswith("\r") and "stage 1: 0->1 (p1)" in text and "checks     42" in text
+    line.clear()
+    assert buf.getvalue().endswith("\r")
+    assert parse_override("simulation.stage_time=5") == ("simulation.stage_time", 5)
+    assert parse_override("controller.params.input_bound=null") == ("controller.params.input_bound", None)
