@@ -36,13 +36,15 @@ Families (atoms ``p1 .. pn``):
 coverage         ``F p1 & ... & F pn``
 sequenced        ``F(p1 & F(p2 & ... F pn))``
 ordered          sequenced visit ``& (!p2 U p1) & ... & (!pn U p(n-1))``
-strict           strict ordering: ``T1`` with ``Ti = (!p(i-1) & !p(i+1) & ... & !pn) U
-                 (pi & !p(i+1) & ... & !pn & X T(i+1))`` and ``Tn = !p(n-1) U pn``: the
-                 p's are visited in order, no later p holds before (or with) pi, and
-                 ``p(i-1)`` does not recur between its visit and the visit of ``pi``.  It
-                 implies the ordered visit, so it is *equivalent* to "ordered visit plus
-                 no recurrence" (the test suite checks that the two formulas give equal
-                 automata for small n); co-safe.
+strict           strict ordering: ``T1`` with ``Ti = (!pi & !p(i+1) & ... & !pn & !p(i-1)) U
+                 (pi & !p(i+1) & ... & !pn & X T(i+1))`` and ``Tn = (!pn & !p(n-1)) U pn``
+                 (``T1 = F p1`` when n = 1): the p's are visited in order, no later p holds
+                 before or with the first pi, and ``p(i-1)`` does not hold again between
+                 the step after its first visit and the first visit of ``pi``.  This is
+                 *equivalent* to the ordered visit plus the co-safe "no recurrence" conditions
+                 ``(!pi U (pi & X(!pi U p(i+1))))`` and ``(!pj U (pi & !pj))`` for j > i (the
+                 test suite checks that both give equal automata for n <= 6), written as one
+                 nested until chain.
 right-until      ``p1 U (p2 U (... U pn))``
 left-until       ``((p1 U p2) U p3) ... U pn``
 paper            ``F p2 & (!p2 U p1)``
@@ -92,7 +94,7 @@ def strict(n: int) -> str:
     f = None
     for i in range(n, 0, -1):
         later = [f"!{_p(j)}" for j in range(i + 1, n + 1)]
-        forbid = later + ([f"!{_p(i - 1)}"] if i > 1 else [])
+        forbid = [f"!{_p(i)}"] + later + ([f"!{_p(i - 1)}"] if i > 1 else [])
         right = " & ".join([_p(i)] + later + ([f"X({f})"] if f is not None else []))
         f = f"(({' & '.join(forbid)}) U ({right}))" if forbid else f"({right})"
     return f
