@@ -12,9 +12,11 @@
    start, a predicate's trajectory, or a region's centre: it determines the weights), *last
    letter* only when a formula uses ``X`` (see below), else None.  An edge reads one producible
    letter; it is dropped when it enters a bad (accepting) state of ``S`` or a state of ``C``
-   from which no accepting state can be reached (the rejecting sink).  Letters with the same
-   target node are grouped and only the cheapest is kept, so the graph has at most
-   ``|C| |S| (goals + 1)`` nodes and ``|letters|`` edges per node.
+   from which no accepting state can be reached (the rejecting sink).  Each node steps the two
+   automata on the producible letters (``|letters|`` steps, cached per automaton state, never
+   ``2^|AP|``); letters with the same target node are grouped and only the cheapest is kept.
+   The graph has at most ``|C| |S| |positions|`` nodes (times ``|letters|`` with ``X``), and
+   it is built only as far as it is reachable from the start.
 4. **Weights** (:mod:`ltlplan.planning.weights`): distance from the position to the set where the
    edge's needed predicates hold, minimised over the horizon's time grid, plus a small constant
    per stage.

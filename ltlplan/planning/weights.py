@@ -26,10 +26,12 @@ The weight of an edge whose needed set is
   ``min d_p(P(t))`` over the grid times where they do, and the next stage starts at the point
   ``z_p(t*)``.  If they hold at no grid time the letter is not producible on the horizon and the
   edge is dropped;
-* only inside predicates: ``min_t max_r d_r(P(t))``; the next stage starts at the centre of the
-  intersection of their regions and of the regions kept during the stage (Chebyshev centre,
-  unconstrained states 0); an empty intersection drops the edge;
-* empty (the edge is taken by making something false): 0, and the position does not change.
+* only inside predicates: ``min_t max_r d_r(P(t))`` over those that do not already hold all
+  along ``P``; the next stage starts at the centre of the intersection of their regions and of
+  the regions kept during the stage (Chebyshev centre, unconstrained states 0); an empty
+  intersection drops the edge;
+* empty, or only regions that already hold all along ``P`` (the edge is taken by making
+  something false, or just by reading the next letter): 0, and the position does not change.
 
 The minimising grid time is recorded as the stage's estimated switching time.  The edge weight
 is that distance plus :data:`STAGE_COST` for an edge that changes the co-safe state (so that,
