@@ -136,8 +136,12 @@ def handle(args: argparse.Namespace) -> int:
         if args.json:
             print(json.dumps(to_jsonable(plan.to_dict()), indent=2))
         elif not args.quiet:
-            text = getattr(plan, "summary", None)
-            print(text() if callable(text) else json.dumps(to_jsonable(plan.to_dict()), indent=2))
+            try:
+                from .planning._cli import format_plan
+
+                print(format_plan(plan))
+            except ImportError:  # pragma: no cover - the planning CLI is part of the package
+                print(json.dumps(to_jsonable(plan.to_dict()), indent=2))
             print(f"wrote {', '.join(sorted(written))} to {out}/")
         return 0
 
