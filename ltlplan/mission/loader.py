@@ -677,8 +677,6 @@ class _Builder:
         values = dict(spec)
         if values["seed"] is not None:
             values["seed"] = int(values["seed"])
-        if values["total_time"] < values["stage_time"]:
-            pass  # allowed: a single stage is cut at total_time
         return SimulationSpec(**values)
 
 

@@ -359,7 +359,10 @@ def check(value: Any, spec: Any, key: str, number: Callable[[str, str], float]) 
         return value
     if isinstance(spec, String):
         if not isinstance(value, str):
-            raise SchemaViolation(f"expected a string, found {_kind(value)}", key)
+            hint = None
+            if isinstance(value, (list, dict)):
+                hint = "YAML reads [...] and {...} as a list or mapping: put the text in quotes"
+            raise SchemaViolation(f"expected a string, found {_kind(value)}", key, hint=hint)
         import re
 
         if spec.identifier and not re.match(_IDENT, value):

@@ -285,8 +285,12 @@ class _Walker:
                 raise self.fail(f"`{node.value}` is not a finite number (NaN and infinity are not allowed)",
                                 node, key)
             return value
+        hint = None
+        if not tag.startswith("tag:") and node.style is None:
+            hint = (f"YAML reads a leading `!` as a tag: to write the formula or text `{tag} {node.value}`"
+                    f"".rstrip() + ", put it in quotes")
         raise self.fail(f"YAML tag {_short(tag)} is not allowed (mission files use plain YAML only; "
-                        "nothing is ever constructed from a tag)", node, key)
+                        "nothing is ever constructed from a tag)", node, key, hint=hint)
 
 
 def _short(tag: str) -> str:
