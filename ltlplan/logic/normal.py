@@ -35,7 +35,7 @@ Examples
 
 from __future__ import annotations
 
-from .syntax import (FALSE, TRUE, Always, And, Atom, Const, Equiv, Eventually, Formula, Implies,
+from .syntax import (Always, And, Atom, Const, Equiv, Eventually, Formula, Implies,
                      Next, Not, Or, Release, StrongRelease, Until, WeakUntil, Xor, and_,
                      iter_subformulas, or_)
 

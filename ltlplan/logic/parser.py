@@ -37,7 +37,7 @@ import importlib.resources
 import re
 
 from ..errors import LTLSyntaxError
-from .syntax import (FALSE, TRUE, Always, And, Atom, Const, Equiv, Eventually, Formula, Implies,
+from .syntax import (Always, And, Atom, Const, Equiv, Eventually, Formula, Implies,
                      Next, Not, Or, Release, Span, StrongRelease, Until, WeakUntil, Xor)
 
 __all__ = ["parse", "MAX_DEPTH", "PRECEDENCE", "grammar_text"]
@@ -417,6 +417,9 @@ def _unexpected_token(exc, where: _Pos):
             if last_tok is not None and tok.type == "RPAR":
                 return where.error("empty parentheses: expected a formula between `(` and `)`",
                                    last_tok.start_pos, tok.end_pos - last_tok.start_pos)
+            if last_tok is None and tok.type == "RPAR":
+                return where.error("unexpected `)` without a matching `(`: expected a formula",
+                                   pos, length)
             if last_tok is not None and at_end:
                 return where.error(f"missing formula after `(`: expected a formula, found "
                                    f"{found}", pos, length)
