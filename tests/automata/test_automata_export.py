@@ -1,0 +1,224 @@
+"""Exports: a small HOA v1 reader parses every family back to an equivalent automaton;
+JSON round trips; networkx and DOT carry what they document."""
+
+from __future__ import annotations
+
+import re
+from itertools import combinations
+
+import pytest
+
+from ltlplan.automata import Automaton, translate
+
+def _sequenced(n):
+    f = f"F p{n}"
+    for i in range(n - 1, 0, -1):
+        f = f"F(p{i} & {f})"
+    return f
+
+
+def _right(n):
+    f = f"p{n}"
+    for i in range(n - 1, 0, -1):
+        f = f"(p{i} U {f})"
+    return f
+
+
+def _left(n):
+    f = "p1"
+    for i in range(2, n + 1):
+        f = f"({f} U p{i})"
+    return f
+
+
+def _xchain(n):
+    f = f"p{n}"
+    for i in range(n - 1, 0, -1):
+        f = f"(p{i} & X {f})"
+    return f"F({f})"
+
+
+def _ordered(n):
+    return " & ".join([f"({_sequenced(n)})"] + [f"(!p{i + 1} U p{i})" for i in range(1, n)])
+
+
+def _strict(n):
+    f = None
+    for i in range(n, 0, -1):
+        later = [f"!p{j}" for j in range(i + 1, n + 1)]
+        forbid = [f"!p{i}"] + later + ([f"!p{i - 1}"] if i > 1 else [])
+        right = " & ".join([f"p{i}"] + later + ([f"X({f})"] if f is not None else []))
+        f = f"(({' & '.join(forbid)}) U ({right}))"
+    return f
+
+
+GOOD = ([(" & ".join(f"F p{i}" for i in range(1, n + 1))) for n in range(1, 5)]
+        + [_sequenced(n) for n in range(1, 5)] + [_right(n) for n in range(2, 5)]
+        + [_left(n) for n in range(2, 5)] + [_xchain(n) for n in range(1, 5)]
+        + [_ordered(n) for n in range(1, 5)] + [_strict(n) for n in range(1, 5)]
+        + ["F p2 & (!p2 U p1)", "F(!p & (X q | X !q))", "true", "false", "F(p & !p)"])
+BAD = ["G p", "G(p -> X q)", "G !d & G(a -> X(b W c))", "p W q", "false", "true"]
+
+
+# ------------------------------------------------------------------------------------------
+# a small HOA v1 reader (enough for deterministic, state-based, explicitly labelled automata)
+# ------------------------------------------------------------------------------------------
+class Hoa:
+    def __init__(self, text: str):
+        head, body = text.split("--BODY--\n")
+        assert text.startswith("HOA: v1\n") and body.rstrip().endswith("--END--")
+        self.headers = {}
+        for line in head.strip().splitlines():
+            key, _, value = line.partition(": ")
+            assert key not in self.headers, f"repeated header {key}"
+            self.headers[key] = value
+        self.n = int(self.headers["States"])
+        self.start = int(self.headers["Start"]) if "Start" in self.headers else None
+        ap = re.findall(r'"((?:[^"\\]|\\.)*)"', self.headers["AP"])
+        assert int(self.headers["AP"].split()[0]) == len(ap)
+        self.ap = ap
+        self.acc, self.names, self.edges = set(), {}, {}
+        cur = None
+        for line in body.strip().splitlines()[:-1]:
+            if line.startswith("State: "):
+                m = re.fullmatch(r'State: (\d+)(?: "([^"]*)")?(?: \{(\d+(?: \d+)*)\})?', line)
+                assert m, line
+                cur = int(m.group(1))
+                assert 0 <= cur < self.n and cur not in self.edges
+                self.names[cur] = m.group(2)
+                if m.group(3) is not None:
+                    assert m.group(3) == "0"
+                    self.acc.add(cur)
+                self.edges[cur] = []
+            else:
+                m = re.fullmatch(r"\[([^\]]*)\] (\d+)", line)
+                assert m and cur is not None, line
+                dst = int(m.group(2))
+                assert 0 <= dst < self.n
+                self.edges[cur].append((_Label(m.group(1)).parse(), dst))
+        assert sorted(self.edges) == list(range(self.n))
+
+    def step(self, q: int, letter) -> int | None:
+        vals = [a in letter for a in self.ap]
+        hits = [d for lab, d in self.edges[q] if lab(vals)]
+        assert len(hits) <= 1, "not deterministic"
+        return hits[0] if hits else None
+
+
+class _Label:
+    """Recursive descent for HOA label expressions: t, f, ints, !, &, |, parentheses."""
+
+    def __init__(self, text: str):
+        self.toks = re.findall(r"\d+|[tf!&|()]", text)
+        assert "".join(self.toks) == text.replace(" ", ""), text
+        self.i = 0
+
+    def parse(self):
+        e = self._or()
+        assert self.i == len(self.toks)
+        return e
+
+    def _peek(self):
+        return self.toks[self.i] if self.i < len(self.toks) else None
+
+    def _or(self):
+        parts = [self._and()]
+        while self._peek() == "|":
+            self.i += 1
+            parts.append(self._and())
+        return lambda v: any(p(v) for p in parts)
+
+    def _and(self):
+        parts = [self._not()]
+        while self._peek() == "&":
+            self.i += 1
+            parts.append(self._not())
+        return lambda v: all(p(v) for p in parts)
+
+    def _not(self):
+        if self._peek() == "!":
+            self.i += 1
+            inner = self._not()
+            return lambda v: not inner(v)
+        tok = self.toks[self.i]
+        self.i += 1
+        if tok == "(":
+            e = self._or()
+            assert self.toks[self.i] == ")"
+            self.i += 1
+            return e
+        if tok == "t":
+            return lambda v: True
+        if tok == "f":
+            return lambda v: False
+        k = int(tok)
+        return lambda v: v[k]
+
+
+def letters(atoms):
+    return [frozenset(c) for k in range(len(atoms) + 1) for c in combinations(atoms, k)]
+
+
+@pytest.mark.parametrize("text", GOOD)
+def test_hoa_good_prefixes_roundtrip(text):
+    a = translate(text)
+    h = Hoa(a.to_hoa())
+    assert h.headers["Acceptance"] == "1 Inf(0)" and h.headers["acc-name"] == "Buchi"
+    assert "terminal" in h.headers["properties"] and "complete" in h.headers["properties"]
+    assert h.n == a.num_states and h.start == 0 and tuple(h.ap) == a.atoms
+    mapping = {i: int(name[1:]) for i, name in h.names.items()}
+    assert sorted(mapping.values()) == list(a.states)
+    assert {mapping[i] for i in h.acc} == set(a.accepting)
+    for i in range(h.n):
+        for x in letters(a.atoms):
+            j = h.step(i, x)
+            assert j is not None, "complete"
+            assert mapping[j] == a.step(mapping[i], x)
+    # the accepting mark sits on a sink only (terminal acceptance)
+    for i in h.acc:
+        assert all(d == i for _, d in h.edges[i])
+
+
+@pytest.mark.parametrize("text", BAD)
+def test_hoa_monitor_roundtrip(text):
+    a = translate(text, prefixes="bad")
+    h = Hoa(a.to_hoa())
+    assert h.headers["Acceptance"] == "0 t"
+    keep = [q for q in a.states if q not in a.accepting]
+    assert h.n == len(keep)
+    mapping = {i: int(name[1:]) for i, name in h.names.items()}
+    assert sorted(mapping.values()) == keep
+    if keep:
+        assert h.start is not None and mapping[h.start] == 0
+    for i in range(h.n):
+        for x in letters(a.atoms):
+            j = h.step(i, x)
+            s = a.step(mapping[i], x)
+            if j is None:
+                assert s in a.accepting  # a missing edge is a bad prefix
+            else:
+                assert mapping[j] == s and s not in a.accepting
+
+
+@pytest.mark.parametrize("text", GOOD[:12] + ["F(\"x > 3\" & F(p | q))"])
+def test_json_roundtrip(text):
+    a = translate(text)
+    b = Automaton.from_json(a.to_json())
+    assert b == a
+    assert all(a.step(q, x) == b.step(q, x) for q in a.states for x in letters(a.atoms))
+
+
+def test_json_bad_prefixes_and_rejects_garbage():
+    a = translate("G(p -> X q)", prefixes="bad")
+    assert Automaton.from_json(a.to_json(indent=2)) == a
+    with pytest.raises(ValueError):
+        Automaton.from_json('{"format": "something else"}')
+
+
+def test_networkx_and_dot_quote_odd_atoms():
+    a = translate('F "x > 3"')
+    g = a.to_networkx()
+    assert g.edges[0, 1]["label"] == '"x > 3"'
+    assert g.graph["atoms"] == ("x > 3",)
+    assert '"x > 3"' in a.to_hoa()
+    assert "digraph" in a.to_dot()

@@ -1,0 +1,214 @@
+"""Property tests of translate() against the reference semantics on words.
+
+Oracles (ltlplan.logic.semantics, independent of the translator):
+
+- accepted ``w`` (good prefix): every lasso ``w . u . v^omega`` with short
+  ``u``, ``v`` satisfies the formula (all of them, exhaustively, up to a bound);
+- rejected ``w``: the automaton must *exhibit* a continuation that never gets
+  accepted (a lasso through non-accepting states), and holds_lasso must confirm
+  that this infinite word falsifies the formula;
+- informative prefixes (holds_ltlf) are accepted; acceptance is kept by extension.
+
+The same for ``prefixes="bad"`` on safe formulas (with satisfy/falsify swapped).
+Plus, independently of the minimiser: completeness (guards partition the
+letters and agree with step) and minimality (no two states have the same
+language: a product breadth-first search per pair of states).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from itertools import combinations, product
+
+from hypothesis import given, settings, strategies as st
+
+from ltlplan.automata import translate
+from ltlplan.logic.semantics import holds_lasso, holds_ltlf
+from ltlplan.logic.syntax import (Always, Atom, Eventually, Next, Not, Release, StrongRelease,
+                                  Until, WeakUntil, and_, or_)
+
+ATOMS = ("a", "b", "c", "d")
+SETTINGS = settings(max_examples=70, deadline=None, derandomize=True)
+
+
+@st.composite
+def formulas(draw, size: int, safe: bool):
+    """Random co-safe (or safe) formulas in NNF over up to 4 atoms, with ``size`` operators."""
+    if size <= 0:
+        a = Atom(draw(st.sampled_from(ATOMS)))
+        return a if draw(st.booleans()) else Not(a)
+    unary = [Next, Always] if safe else [Next, Eventually]
+    binary = [Release, WeakUntil] if safe else [Until, StrongRelease]
+    op = draw(st.sampled_from(["&", "|", "u", "b", "b"]))
+    if op == "u":
+        return draw(st.sampled_from(unary))(draw(formulas(size - 1, safe)))
+    k = draw(st.integers(0, size - 1))
+    left, right = draw(formulas(k, safe)), draw(formulas(size - 1 - k, safe))
+    if op == "&":
+        return and_(left, right)
+    if op == "|":
+        return or_(left, right)
+    return draw(st.sampled_from(binary))(left, right)
+
+
+def sized(safe: bool):
+    return st.integers(0, 12).flatmap(lambda n: formulas(n, safe))
+
+
+def all_letters(atoms):
+    return [frozenset(c) for k in range(len(atoms) + 1) for c in combinations(atoms, k)]
+
+
+words = st.lists(st.frozensets(st.sampled_from(ATOMS)), max_size=5)
+
+
+def short_lassos(letters):
+    """All (u, v) with |u| + |v| <= 2 (|v| >= 1) for up to 8 letters, fewer for 16."""
+    bound = 2 if len(letters) <= 8 else 1
+    for total in range(1, bound + 1):
+        for k in range(1, total + 1):  # k = |v|
+            for u in product(letters, repeat=total - k):
+                for v in product(letters, repeat=k):
+                    yield list(u), list(v)
+
+
+def letter_of(a, q, s):
+    """Some letter leading from q to s (the positive literals of the guard's first cube)."""
+    cubes = a._cubes(a._guard_bdds(q)[s])
+    return frozenset(x for x, pos in cubes[0] if pos)
+
+
+def avoiding_lasso(a, q):
+    """A lasso (u, v) from the non-accepting state q that never visits an accepting state."""
+    path, index = [], {}
+    while q not in index:
+        index[q] = len(path)
+        nxt = [s for s in a.successors(q) if s not in a.accepting]
+        assert nxt, f"non-accepting state {q} with only accepting successors"
+        s = nxt[0]
+        path.append((q, letter_of(a, q, s)))
+        q = s
+    i = index[q]
+    return [x for _, x in path[:i]], [x for _, x in path[i:]]
+
+
+def check_word(f, a, w, want: bool):
+    """``want``: the value of f on continuations of an accepted word (True: good, False: bad)."""
+    letters = all_letters(sorted({x for x in a.atoms}))
+    q = a.run(w)
+    if q in a.accepting:
+        for u, v in short_lassos(letters):
+            assert holds_lasso(f, w + u, v) is want, (w, u, v)
+    else:
+        u, v = avoiding_lasso(a, q)
+        assert holds_lasso(f, w + u, v) is (not want), (w, u, v)
+
+
+@SETTINGS
+@given(sized(safe=False), st.lists(words, min_size=1, max_size=3))
+def test_good_prefixes_match_semantics(f, ws):
+    a = translate(f)
+    for w in ws:
+        w = list(w)
+        check_word(f, a, w, True)
+        if w and holds_ltlf(f, w):  # informative good prefixes are good prefixes
+            assert a.accepts(w)
+        if a.accepts(w):  # acceptance is kept by extension
+            for x in all_letters(a.atoms)[:6]:
+                assert a.accepts(w + [x])
+
+
+@SETTINGS
+@given(sized(safe=True), st.lists(words, min_size=1, max_size=3))
+def test_bad_prefixes_match_semantics(f, ws):
+    a = translate(f, prefixes="bad")
+    for w in ws:
+        w = list(w)
+        check_word(f, a, w, False)
+        if w and not holds_ltlf(f, w) and _informative_bad(f, w):
+            assert a.accepts(w)
+        if a.accepts(w):
+            for x in all_letters(a.atoms)[:6]:
+                assert a.accepts(w + [x])
+
+
+def _informative_bad(f, w):
+    # for a safe f, ``w`` violates it informatively iff the LTLf reading of NNF(!f)
+    # (strong next) holds; that is holds_ltlf(Not(f)) only when f has no X
+    from ltlplan.logic.syntax import iter_subformulas
+    return not any(isinstance(g, Next) for g in iter_subformulas(f))
+
+
+def check_complete_and_minimal(a):
+    letters = all_letters(a.atoms)
+    for q in a.states:
+        succ = a.successors(q)
+        for x in letters:
+            hits = [s for s in succ if holds_ltlf(a.guard(q, s), [x])]
+            assert hits == [a.step(q, x)], (q, x, hits)
+    # minimality: every pair of states is told apart by some word (product BFS)
+    for q1, q2 in combinations(a.states, 2):
+        seen = {(q1, q2)}
+        todo = deque([(q1, q2)])
+        found = False
+        while todo and not found:
+            x1, x2 = todo.popleft()
+            if (x1 in a.accepting) != (x2 in a.accepting):
+                found = True
+                break
+            for x in letters:
+                nxt = (a.step(x1, x), a.step(x2, x))
+                if nxt not in seen:
+                    seen.add(nxt)
+                    todo.append(nxt)
+        assert found, f"states {q1} and {q2} have the same language"
+    # every state is reachable (BFS numbering covers all states)
+    reach, todo = {0}, [0]
+    while todo:
+        q = todo.pop()
+        for s in a.successors(q):
+            if s not in reach:
+                reach.add(s)
+                todo.append(s)
+    assert reach == set(a.states)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(sized(safe=False))
+def test_random_cosafe_complete_and_minimal(f):
+    check_complete_and_minimal(translate(f))
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(sized(safe=True))
+def test_random_safe_complete_and_minimal(f):
+    check_complete_and_minimal(translate(f, prefixes="bad"))
+
+
+FAMILIES = [
+    "F p1 & F p2 & F p3 & F p4 & F p5",
+    "F(p1 & F(p2 & F(p3 & F(p4 & F p5))))",
+    "p1 U (p2 U (p3 U (p4 U p5)))",
+    "(((p1 U p2) U p3) U p4) U p5",
+    "F(p1 & X(p2 & X(p3 & X(p4 & X p5))))",
+    "F p2 & (!p2 U p1)",
+    "F(!p & (X q | X !q))",
+    "F(p1 & F(p2 & F p3)) & (!p2 U p1) & (!p3 U p2)",
+]
+
+
+def test_families_complete_and_minimal():
+    for text in FAMILIES:
+        check_complete_and_minimal(translate(text))
+    for text in ("G p", "G(p -> X q)", "G(a -> X(b W c)) & G !d"):
+        check_complete_and_minimal(translate(text, prefixes="bad"))
+
+
+def test_fixpoint_acceptance_beyond_informative():
+    # ``F(!p & (X q | X !q))``: {} is good (any next letter does) but not informative
+    a = translate("F(!p & (X q | X !q))")
+    assert a.accepts([set()]) and not holds_ltlf(Eventually(and_(Not(Atom("p")), or_(
+        Next(Atom("q")), Next(Not(Atom("q")))))), [set()])
+    # ``X(p | !p)`` is valid after any first letter and so accepts every one-letter word
+    b = translate("X(p | !p) & F q")
+    assert b.accepts([{"q"}]) and not b.accepts([set()])
