@@ -472,6 +472,18 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         ("start",): {"P": np.broadcast_to(x_start, (T.size, n)), "reference": x0_ref,
                      "trajectory": None}}
 
+    overlap_cache: dict = {}
+
+    def overlap(a: str, b: str) -> bool:
+        """Whether the regions of inside predicates a and b have a common interior (cached)."""
+        if (a, b) not in overlap_cache:
+            try:
+                _intersection(mission, (a, b))
+                overlap_cache[(a, b)] = True
+            except ControllerError:
+                overlap_cache[(a, b)] = False
+        return overlap_cache[(a, b)]
+
     def position(ctx: tuple) -> dict | None:
         """Where a stage ends: samples P (T, n), the reference tracked, its trajectory name.
 
@@ -486,8 +498,11 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             entry = {"P": P, "reference": mission.trajectories[pred.trajectory],
                      "trajectory": pred.trajectory}
         else:  # ("point", goal regions, regions kept during the stage)
+            group = sorted(ctx[1] | ctx[2])
             try:
-                point = _centre(_intersection(mission, ctx[1] | ctx[2]))
+                if not all(overlap(a, b) for i, a in enumerate(group) for b in group[i + 1:]):
+                    raise ControllerError("two of the regions do not overlap")
+                point = _centre(_intersection(mission, group))
             except ControllerError:
                 entry = None
             else:
@@ -506,6 +521,18 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             stay_cache[key] = tuple(a for a in letters if stepC(q, a) == q
                                     and (stepS is None or stepS(s, a) not in bad))
         return stay_cache[key]
+
+    inside_names = frozenset(nm for nm in names if mission.predicates[nm].kind == "inside")
+    kept_cache: dict = {}
+
+    def kept_true(q, s) -> tuple:
+        """(predicates true in every stay letter of (q, s), the inside ones or None if no stay
+        letter)."""
+        if (q, s) not in kept_cache:
+            stay = stay_letters(q, s)
+            kept = _common_true(stay) if stay else frozenset()
+            kept_cache[(q, s)] = (kept, (kept & inside_names) if stay else None)
+        return kept_cache[(q, s)]
 
     hold_cache: dict = {}
 
@@ -588,10 +615,10 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
     def stage_edge(q, s, ctx, a):
         """(weight, goal, next position, switch index) of the stage edge reading ``a`` at
         (q, s), or None if its letter is not producible on the horizon."""
-        stay = stay_letters(q, s)
-        needed = a - (_common_true(stay) if stay else frozenset())
-        inside_stage = frozenset(nm for nm in _common_true(stay + (a,))
-                                 if mission.predicates[nm].kind == "inside")
+        kept, kept_inside = kept_true(q, s)
+        needed = a - kept
+        # inside predicates true in every stay letter and in a (all of a's without stay letters)
+        inside_stage = (kept_inside & a) if kept_inside is not None else (a & inside_names)
         r = goal_cost(ctx, needed, inside_stage)
         if r is None:
             return None
