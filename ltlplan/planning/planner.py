@@ -801,6 +801,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
     # hold: the last planned letter if it can be held, else the letter true now, else the first
     hold = next((a for a in (last_letter, first) if a in holds_), holds_[0])
 
+    state_text = "the initial state" if x0 is None else f"the state x0 at t0 = {t0:g}"
     # -- 7. checks ------------------------------------------------------------------------
     if stages and stages[0].safe_set is not None and not stages[0].safe_set.contains(x_start):
         P = stages[0].safe_set
@@ -808,7 +809,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         what = f"{P.names[row[0]]} (signed distance {row[2]:.6g})" if row else "a row"
         where = _where(mission, "initial_state") if x0 is None else {"path": mission.path}
         raise MissionError(
-            f"the initial state {x_start.tolist()} is not strictly inside the safety set of stage 1 "
+            f"{state_text} {x_start.tolist()} is not strictly inside the safety set of stage 1 "
             f"({' & '.join(stages[0].inside)}): {what} is violated", **where,
             hint="the barrier needs the state strictly inside the safe set")
     for st in stages:
@@ -847,12 +848,12 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         true_now = format_letter(first)
         if stepS is not None and stepS(s_init, first) in bad:
             raise MissionError(
-                f"the initial state {x_start.tolist()} already violates the safe formula "
+                f"{state_text} {x_start.tolist()} already violates the safe formula "
                 f"{spec.safe_text}: the letter at t0 = {t0:g} is {true_now}", **here,
                 hint="move the initial state (or the regions) so that the safe formula holds at t0")
         if q1 not in live:
             raise MissionError(
-                f"the initial state {x_start.tolist()} already makes the co-safe formula "
+                f"{state_text} {x_start.tolist()} already makes the co-safe formula "
                 f"{spec.cosafe_text} unsatisfiable: the letter at t0 = {t0:g} is {true_now}, which "
                 f"leads the co-safe automaton from {q_init} to its rejecting sink {q1}", **here,
                 hint="move the initial state, or the trajectories/regions of the predicates true "

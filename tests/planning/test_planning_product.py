@@ -293,3 +293,10 @@ def test_edge_that_needs_nothing_new_keeps_the_position():
     np.testing.assert_array_equal(s1.reference.sample(7.0), [1.0, -1.0])
     assert (s2.goal, s2.trajectory) == ("p1", "z1")
     assert any("stage 1 is complete at once" in w for w in p.warnings)
+
+
+def test_replan_from_a_state_outside_the_next_safety_set(paper):
+    full = ltlplan.plan(paper)
+    mid = (full.stages[0].target, full.stages[0].safe_target)
+    with pytest.raises(MissionError, match=r"the state x0 at t0 = 4 \[31.0, 0.0\] is not strictly"):
+        ltlplan.plan(paper, start=mid, x0=[31.0, 0.0], t0=4.0)
