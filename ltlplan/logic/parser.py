@@ -492,8 +492,13 @@ def parse(text: str) -> Formula:
     ------
     LTLSyntaxError
         On any syntax error, with ``line``/``column`` (1-based; end-of-input errors
-        point just past the end), the input echoed with a caret under the offending
+        point just past the end, or past the last non-blank character when only
+        blank lines follow it), the input echoed with a caret under the offending
         span, and what was expected.  Also for nesting deeper than :data:`MAX_DEPTH`.
+        The errors: empty input, missing left/right operand, missing or unexpected
+        parenthesis, unknown character, unterminated or empty quoted atom, operator
+        letters glued to an atom (``Fgoal``: did you mean ``F goal``?), upper-case
+        atom (``Goal``), atom starting with a digit, trailing input.
 
     Examples
     --------
