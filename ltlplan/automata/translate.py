@@ -616,10 +616,11 @@ class _Progression:
 class _Graph:
     """The unminimised automaton: states, successor diagrams and acceptance."""
 
-    __slots__ = ("bdd", "m", "states", "roots", "succ", "accepting")
+    __slots__ = ("bdd", "m", "states", "roots", "true_state")
 
 
 def _explore(table: _Table, root: int, order: list[str], max_states: int) -> _Graph:
+    """Breadth-first progression from the formula; each atom-part node is visited once."""
     node_limit = 10 * max_states + 100_000
     b = BDD(node_limit=node_limit)
     b.limit_hint = max_states
@@ -629,27 +630,22 @@ def _explore(table: _Table, root: int, order: list[str], max_states: int) -> _Gr
     index = {init: 0}
     states = [init]
     roots: list[int] = []
-    succ: list[list[int]] = []
     level, lo_, hi_ = b.level, b.lo, b.hi
+    explored: set[int] = set()  # atom-part nodes whose leaves are known states
     i = 0
     while i < len(states):
         b.states_hint = len(states)
         root = prog.successor_diagram(states[i])
         roots.append(root)
-        out: list[int] = []
-        seen_out: set[int] = set()
-        seen: set[int] = set()
         stack = [root]
         while stack:
             n = stack.pop()
             if level[n] < m:
-                if n not in seen:
-                    seen.add(n)
+                if n not in explored:
+                    explored.add(n)
                     stack.append(hi_[n])
                     stack.append(lo_[n])
-                continue
-            j = index.get(n)
-            if j is None:
+            elif n not in index:
                 j = index[n] = len(states)
                 states.append(n)
                 if j >= max_states:
@@ -658,36 +654,56 @@ def _explore(table: _Table, root: int, order: list[str], max_states: int) -> _Gr
                         f"(limit max_states={max_states:,}); the automaton is too large for "
                         f"this limit. Raise max_states or simplify the formula.",
                         limit=max_states, reached=j + 1)
-            if j not in seen_out:
-                seen_out.add(j)
-                out.append(j)
-        succ.append(out)
         i += 1
     graph = _Graph()
-    graph.bdd, graph.m, graph.states, graph.roots, graph.succ = b, m, states, roots, succ
-    graph.accepting = _accepting(states, succ)
+    graph.bdd, graph.m, graph.states, graph.roots = b, m, states, roots
+    graph.true_state = index.get(1)
     return graph
 
 
-def _accepting(states: list[int], succ: list[list[int]], true_state: int = 1) -> list[bool]:
-    """Least fixpoint: accepting iff every successor is accepting, from the ``true`` state."""
-    n = len(states)
-    acc = [False] * n
-    pending = [len(s) for s in succ]
-    preds: list[list[int]] = [[] for _ in range(n)]
-    for q, out in enumerate(succ):
-        for s in out:
-            preds[s].append(q)
-    queue = [q for q in range(n) if states[q] == true_state]
-    for q in queue:
-        acc[q] = True
-    while queue:
-        s = queue.pop()
-        for q in preds[s]:
-            pending[q] -= 1
-            if pending[q] == 0 and not acc[q]:
+def _accepting(nodes, roots, true_state: int | None) -> list[bool]:
+    """Least fixpoint on the shared diagram: a state is accepting iff all its successors are.
+
+    Starting from the ``true`` state, a diagram node becomes accepting when both
+    of its children are, and a state when its root is; linear in the diagram.
+    """
+    S, N = len(roots), len(nodes)
+    acc = [False] * S
+    if true_state is None:
+        return acc
+    node_parents: list[list[int]] = [[] for _ in range(N)]
+    state_parents: list[list[int]] = [[] for _ in range(S)]
+    node_roots: list[list[int]] = [[] for _ in range(N)]
+    state_roots: list[list[int]] = [[] for _ in range(S)]
+    for k, (_, lo, hi) in enumerate(nodes):
+        for c in (lo, hi):
+            (state_parents[~c] if c < 0 else node_parents[c]).append(k)
+    for q, r in enumerate(roots):
+        (state_roots[~r] if r < 0 else node_roots[r]).append(q)
+    pending = [2] * N
+    todo_states = [true_state]
+    acc[true_state] = True
+    while todo_states:
+        s = todo_states.pop()
+        todo_nodes = []
+        for k in state_parents[s]:
+            pending[k] -= 1
+            if pending[k] == 0:
+                todo_nodes.append(k)
+        for q in state_roots[s]:
+            if not acc[q]:
                 acc[q] = True
-                queue.append(q)
+                todo_states.append(q)
+        while todo_nodes:
+            k = todo_nodes.pop()
+            for k2 in node_parents[k]:
+                pending[k2] -= 1
+                if pending[k2] == 0:
+                    todo_nodes.append(k2)
+            for q in node_roots[k]:
+                if not acc[q]:
+                    acc[q] = True
+                    todo_states.append(q)
     return acc
 
 
@@ -858,27 +874,28 @@ def _quotient(nodes, roots, block: list[int], acc: list[bool]):
         return res
 
     qroot = {bl: sig(roots[q]) for bl, q in rep.items()}
-    # BFS numbering from the initial block; successors depth-first, low branch first
+    # BFS numbering from the initial block; the successors of a block in the order of
+    # their first appearance depth-first, low branch first (= by smallest letter)
+    leaves_memo: dict[int, tuple[int, ...]] = {}
+
+    def leaves(r: int) -> tuple[int, ...]:
+        if r < 0:
+            return (~r,)
+        hit = leaves_memo.get(r)
+        if hit is None:
+            _, lo, hi = qnodes[r]
+            a, c = leaves(lo), leaves(hi)
+            hit = leaves_memo[r] = tuple(dict.fromkeys(a + c))
+        return hit
+
     number = {block[0]: 0}
     order = [block[0]]
     i = 0
     while i < len(order):
-        stack = [qroot[order[i]]]
-        seen: set[int] = set()
-        while stack:
-            r = stack.pop()
-            if r < 0:
-                bl = ~r
-                if bl not in number:
-                    number[bl] = len(order)
-                    order.append(bl)
-                continue
-            if r in seen:
-                continue
-            seen.add(r)
-            _, lo, hi = qnodes[r]
-            stack.append(hi)
-            stack.append(lo)
+        for bl in leaves(qroot[order[i]]):
+            if bl not in number:
+                number[bl] = len(order)
+                order.append(bl)
         i += 1
 
     def relabel(r: int) -> int:
@@ -951,9 +968,10 @@ def translate(formula: Formula | str, *, prefixes: str = "good",
         graph = _explore(table, root, order, max_states)
         nodes, roots = _flatten(graph)
         del graph.bdd
-        block = _fingerprint_blocks(nodes, roots, graph.accepting, len(order))
+        acc = _accepting(nodes, roots, graph.true_state)
+        block = _fingerprint_blocks(nodes, roots, acc, len(order))
         block = _refine(nodes, roots, block)
-        n, qnodes, qroots, accepting = _quotient(nodes, roots, block, graph.accepting)
+        n, qnodes, qroots, accepting = _quotient(nodes, roots, block, acc)
     finally:
         sys.setrecursionlimit(old_limit)
     return Automaton(atoms=tuple(atoms), num_states=n, accepting=accepting, prefixes=prefixes,
