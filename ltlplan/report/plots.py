@@ -48,8 +48,10 @@ def _figure(w: float, h: float):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(w, h), dpi=110, layout="constrained")
+    # fixed margins: constrained/tight layout would cost an extra draw per figure
+    fig = Figure(figsize=(w, h), dpi=110)
     FigureCanvasAgg(fig)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.1, top=0.9, hspace=0.42, wspace=0.22)
     return fig
 
 
@@ -221,7 +223,7 @@ def plot_states(result):
             ax.set_title("states (solid) and references (dashed) over time", fontsize=9)
         if i == n - 1:
             ax.set_xlabel("t [s]")
-    fig.suptitle(f"{m.name}: {result.verdict}", fontsize=9)
+    fig.suptitle(f"{m.name}: {result.verdict}", fontsize=9, y=0.995)
     return fig
 
 
@@ -307,10 +309,22 @@ def plot_control(result):
     ax1.legend(fontsize=7, loc="upper right", ncol=2)
     ax1.grid(alpha=0.3)
     # zoom: the last part of the first stage that learned (exploration decayed), else the last
+    # zoom: the deployed policy of the hold phase (no exploration: the paper's Fig. 3 shows the
+    # input "after the exploration noise has been sufficiently decreased"), else the end of the
+    # longest learning stage
+    hold = [s for s in segs if s.phase == "hold" and len(s.event_times) >= 3]
     learn = [s for s in segs if s.phase == "stage" and len(s.t) > 2]
-    zs = max(learn, key=lambda s: s.t[-1] - s.t[0]) if learn else (segs[-1] if segs else None)
+    if hold:
+        zs, frac, what = hold[0], 0.0, "the hold phase (policy deployed, no learning)"
+    elif learn:
+        zs = max(learn, key=lambda s: s.t[-1] - s.t[0])
+        frac, what = 0.6, None
+    else:
+        zs, frac, what = (segs[-1] if segs else None), 0.6, None
     if zs is not None:
-        t0 = zs.t[0] + 0.6 * (zs.t[-1] - zs.t[0])
+        t0 = zs.t[0] + frac * (zs.t[-1] - zs.t[0])
+        if what is None:
+            what = f"the last 40% of segment {_seg_label(zs)}"
         sel = zs.t >= t0
         uh = _u_hat(zs)
         for j in range(zs.u.shape[1]):
@@ -324,9 +338,8 @@ def plot_control(result):
         for te in e_sel:
             ax2.axvline(te, color="tab:purple", lw=0.5, alpha=0.5)
         steps = int(np.count_nonzero(sel))
-        ax2.set_title(f"zoom on the last 40% of segment {_seg_label(zs)}: {len(e_sel)} events "
-                      f"(purple lines) for {steps} solver samples in {zs.t[-1] - t0:.2f} s",
-                      fontsize=9)
+        ax2.set_title(f"zoom on {what}: {len(e_sel)} events (purple lines) for {steps} solver "
+                      f"samples in {zs.t[-1] - t0:.2f} s", fontsize=9)
         ax2.set_ylabel("u")
         ax2.legend(fontsize=7, loc="upper right")
         ax2.grid(alpha=0.3)
@@ -341,6 +354,7 @@ def plot_control(result):
         ax3.set_yscale("log")
     else:
         ax3.set_ylim(bottom=0)
+    ax3.set_xlim(ax1.get_xlim())
     ax3.set_xlabel("t [s]")
     ax3.set_ylabel("inter-event time [s]")
     ax3.set_title("time between consecutive events", fontsize=9)
@@ -351,27 +365,38 @@ def plot_control(result):
 
 
 def plot_critic(result):
-    """Critic weights over time, per segment."""
+    """Critic weights over time (top) and their change since each segment's start (bottom)."""
+    import matplotlib
+
     segs = [s for s in _segments(result) if s.critic_history is not None and s.critic_t is not None]
-    fig = _figure(10, 4.5)
-    ax = fig.add_subplot(1, 1, 1)
+    fig = _figure(10, 6.5)
+    ax, ax2 = fig.subplots(2, 1, sharex=True)
+    cmap = matplotlib.colormaps["tab20"]
+    shown = False
     for k, s in enumerate(segs):
         W = s.critic_history
         labels = list(s.basis_labels) if len(s.basis_labels) == W.shape[1] else \
             [f"w{i}" for i in range(W.shape[1])]
         for i in range(W.shape[1]):
-            ax.plot(s.critic_t, W[:, i], color=_COLORS[i % len(_COLORS)], lw=1.0,
-                    ls="-" if k % 2 == 0 else "-.",
-                    label=labels[i] if k == 0 and W.shape[1] <= 12 else None)
-    _boundaries(ax, result)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("critic weight")
-    ax.set_title("critic weights theta_c over time (dotted lines: segment boundaries)", fontsize=9)
-    if segs and segs[0].critic_history.shape[1] <= 12:
-        ax.legend(fontsize=7, loc="upper right", ncol=2)
+            c = cmap(i % 20)
+            lab = labels[i] if not shown and W.shape[1] <= 20 else None
+            ax.plot(s.critic_t, W[:, i], color=c, lw=1.0, label=lab)
+            ax2.plot(s.critic_t, W[:, i] - W[0, i], color=c, lw=1.0)
+        shown = True
+    for a in (ax, ax2):
+        _boundaries(a, result)
+        a.grid(alpha=0.3)
+    ax.set_ylabel("theta_c")
+    ax.set_title("critic weights over time (dotted lines: segment boundaries; the hold phase does "
+                 "not learn)", fontsize=9)
+    ax2.set_ylabel("theta_c - theta_c(segment start)")
+    ax2.set_xlabel("t [s]")
+    ax2.set_title("change of each weight since the start of its segment (what was learned)",
+                  fontsize=9)
+    if segs and segs[0].critic_history.shape[1] <= 20:
+        ax.legend(fontsize=6, loc="upper right", ncol=3)
     if not segs:
         ax.text(0.5, 0.5, "no critic history", transform=ax.transAxes, ha="center")
-    ax.grid(alpha=0.3)
     return fig
 
 
