@@ -13,7 +13,8 @@ Styles
 ``"spot"``     ``! & | -> <-> xor X F G U R W M 1 0`` (what Spot's parser reads)
 
 Atoms that are not plain identifiers (``[a-z_][A-Za-z0-9_]*``) or that clash with a
-keyword (``xor``, ``true``, ``false``) are printed double-quoted, with ``\\`` and
+keyword (``xor``, ``true``, ``false`` in any case, Spot's ``first_match``) are printed
+double-quoted, with ``\\`` and
 ``"`` escaped.  :func:`ltlplan.logic.parser.parse` reads every style back to an
 equal formula.
 
@@ -65,8 +66,8 @@ def atom_to_string(name: str) -> str:
     >>> atom_to_string("p1"), atom_to_string("x > 3"), atom_to_string("xor")
     ('p1', '"x > 3"', '"xor"')
     """
-    if _PLAIN.match(name) and name not in _KEYWORDS:
-        return name
+    if _PLAIN.match(name) and name.lower() not in _KEYWORDS and name != "first_match":
+        return name  # (Spot reads tRuE/FaLsE as constants and first_match as an operator)
     return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 

@@ -34,9 +34,11 @@ def test_golden_printing(text, ascii_, unicode_, spot):
 
 def test_atom_quoting():
     assert [atom_to_string(n) for n in ["p", "p_1", "_q", "pUq", "true", "false", "xor", "F",
-                                        "Goal", "1a", "x > 3", 'a"b', "a\\b", ""]] == [
+                                        "Goal", "1a", "x > 3", 'a"b', "a\\b", "",
+                                        "tRUE", "first_match"]] == [
         "p", "p_1", "_q", "pUq", '"true"', '"false"', '"xor"', '"F"',
-        '"Goal"', '"1a"', '"x > 3"', '"a\\"b"', '"a\\\\b"', '""']
+        '"Goal"', '"1a"', '"x > 3"', '"a\\"b"', '"a\\\\b"', '""', '"tRUE"',
+        '"first_match"']
 
 
 def test_unknown_style_lists_the_valid_ones():
