@@ -3,8 +3,10 @@
 :func:`plan` does, in order:
 
 1. **Letters.**  The letters the workspace can produce over the predicates of the two formulas
-   (:func:`ltlplan.planning.letters.producible_letters`): exclusive groups (default: the tracking
-   predicates pairwise exclusive, the paper's assumption) and constraints.
+   (:func:`ltlplan.planning.letters.producible_letters`): exclusive groups and constraints.
+   ``Specification.exclusive == ()`` means the default, the tracking predicates pairwise
+   exclusive (the paper's assumption); to declare that nothing is exclusive, give groups of
+   fewer than two predicates, e.g. ``(frozenset(),)``.
 2. **Automata.**  The co-safe formula's good-prefix DFA ``C`` and, if there is a safe formula, its
    bad-prefix DFA ``S`` (:func:`ltlplan.translate`).
 3. **Product search graph.**  Nodes ``(q, s, position, last letter)``: ``q`` in ``C``, ``s`` in

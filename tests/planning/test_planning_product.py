@@ -300,3 +300,19 @@ def test_replan_from_a_state_outside_the_next_safety_set(paper):
     mid = (full.stages[0].target, full.stages[0].safe_target)
     with pytest.raises(MissionError, match=r"the state x0 at t0 = 4 \[31.0, 0.0\] is not strictly"):
         ltlplan.plan(paper, start=mid, x0=[31.0, 0.0], t0=4.0)
+
+
+def test_exclusivity_can_be_switched_off():
+    # with no exclusive group, {p1, p2} is a letter and F(p1 & p2) has a one-stage plan
+    # (z2 = z1(0), so the two tolerance discs do meet)
+    preds, traj, regions = paper_tables(z2=(0.0, 0.5))
+    m = make_mission("F (p1 & p2)", predicates=preds, trajectories=traj, regions=regions,
+                     exclusive=[()])
+    p = ltlplan.plan(m)
+    assert frozenset({"p1", "p2"}) in p.allowed_letters
+    assert len(p.stages) == 1 and p.stages[0].letter == frozenset({"p1", "p2"})
+    st = p.stages[0]
+    assert st.goal == "p1"
+    # at the estimated switching time the two discs (radius 0.6 each) overlap
+    gap = np.linalg.norm(traj["z1"].sample(st.switch_time) - traj["z2"].sample(st.switch_time))
+    assert gap <= 1.2
