@@ -26,12 +26,12 @@ trajectories:
 
 regions:
   arena:                            # positions and velocities bounded: A = I has full column rank
-    type: box
-    bounds:
+    type: box                       # (with |v| <= 3 the run from the orbit to the station met the
+    bounds:                         # velocity wall at t = 30 s; |v| <= 5 leaves room)
       px: [-10, 10]
       py: [-10, 10]
-      vx: [-3, 3]
-      vy: [-3, 3]
+      vx: [-5, 5]
+      vy: [-5, 5]
 
 predicates:
   search: {track: orbit, epsilon: 0.5, states: [px, py]}
