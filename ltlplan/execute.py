@@ -972,7 +972,16 @@ def run(mission, *, seed: int | None = None, progress: Callable[[Progress], None
             writer.write(result, plots=False)
         raise MissionInterrupted(result) from None
     if writer is not None:
-        writer.write(result, plots=plots)
+        try:
+            writer.write(result, plots=plots)
+        except KeyboardInterrupt:
+            result = dataclasses.replace(
+                result, complete=False, reason="interrupted",
+                verdict=verdict_line(False, "stopped by the user (Ctrl-C) while writing the outputs "
+                                            f"(the run itself had ended: {result.verdict})",
+                                     complete=False))
+            writer.write(result, plots=False)
+            raise MissionInterrupted(result) from None
     return result
 
 

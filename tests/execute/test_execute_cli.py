@@ -97,3 +97,17 @@ def test_progress_line_and_overrides():
     assert buf.getvalue().endswith("\r")
     assert parse_override("simulation.stage_time=5") == ("simulation.stage_time", 5)
     assert parse_override("controller.params.input_bound=null") == ("controller.params.input_bound", None)
+
+
+def test_ctrl_c_while_drawing_plots(tmp_path, monkeypatch):
+    import ltlplan.report.plots as plots
+
+    def boom(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plots, "write_plots", boom)
+    assert main([QUICK, "--out", str(tmp_path), "--quiet"]) == 130
+    rep = json.loads((tmp_path / "report.json").read_text())
+    assert rep["complete"] is False and rep["reason"] == "interrupted"
+    assert "while writing the outputs" in rep["verdict"] and rep["satisfied"] is False
+    assert (tmp_path / "trace.csv").exists()
