@@ -22,9 +22,9 @@
 4. **Weights** (:mod:`ltlplan.planning.weights`): distance from the position to the set where the
    edge's needed predicates hold, minimised over the horizon's time grid, plus a small constant
    per stage.
-5. **Search.**  Dijkstra (networkx) to a virtual sink joined to every node whose ``q`` accepts
-   and whose product state has a *hold letter* (a letter that keeps ``q`` accepting and ``s``
-   unchanged, so the run can go on forever).  Ties are broken deterministically by (weight,
+5. **Search.**  Dijkstra (networkx, run backwards from a virtual sink) to a sink joined to
+   every node whose ``q`` accepts and whose product state has a *hold letter* (a letter that
+   keeps ``q`` accepting and ``s`` unchanged, so the run can go on forever).  Ties are broken deterministically by (weight,
    number of stages, then edge by edge the letter's key (fewer true predicates, then sorted
    names), then the target's automaton states).
 6. **Stages.**  Every edge of the path that changes ``q`` ends a :class:`Stage`; edges that
@@ -68,7 +68,7 @@ Examples
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import networkx as nx
