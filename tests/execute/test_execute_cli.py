@@ -109,5 +109,6 @@ def test_ctrl_c_while_drawing_plots(tmp_path, monkeypatch):
     assert main([QUICK, "--out", str(tmp_path), "--quiet"]) == 130
     rep = json.loads((tmp_path / "report.json").read_text())
     assert rep["complete"] is False and rep["reason"] == "interrupted"
-    assert "while writing the outputs" in rep["verdict"] and rep["satisfied"] is False
+    assert "while writing the outputs" in rep["verdict"]
+    assert rep["satisfied"] is True  # the run itself had ended satisfied; only outputs are cut
     assert (tmp_path / "trace.csv").exists()
