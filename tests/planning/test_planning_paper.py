@@ -72,3 +72,14 @@ def test_initial_state_already_tracking():
     p = ltlplan.plan(paper_mission(x0=(0.0, 0.0)))
     assert [s.goal for s in p.stages] == ["p1", "p2"]
     assert any("stage 1 is complete at once" in w for w in p.warnings)
+
+
+def test_section_v_variant_with_an_obstacle():
+    # Section V: F p2 & (!p2 U p1) & G !p3 with p3 an obstacle: stage 1 stays outside p2 and p3,
+    # stage 2 outside p3; no region must hold, so no safety polytope (the run monitors them)
+    m = paper_mission(safe="G !p3", box=0.2)  # p3: the box |x_i| <= 0.2 around the origin
+    p = ltlplan.plan(m)
+    s1, s2 = p.stages
+    assert (s1.goal, s1.avoid, s1.inside, s1.safe_set) == ("p1", ("p2", "p3"), (), None)
+    assert (s2.goal, s2.avoid, s2.inside, s2.safe_set) == ("p2", ("p3",), (), None)
+    assert s1.letter == frozenset({"p1"}) and s2.letter == frozenset({"p2"})
