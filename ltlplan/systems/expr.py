@@ -138,7 +138,7 @@ def check_name(name: str, what: str = "name") -> None:
     problem = None
     if not isinstance(name, str) or not name.isidentifier() or not name.isascii():
         problem = "is not an identifier (letters, digits, underscores; not starting with a digit)"
-    elif keyword.iskeyword(name) or keyword.issoftkeyword(name):
+    elif keyword.iskeyword(name):
         problem = "is reserved: it is a Python keyword"
     elif name.startswith("__"):
         problem = "is reserved: names starting with `__` are not allowed"
@@ -445,7 +445,7 @@ def _lex_check(text: str) -> None:
     try:
         for tok in _parser().lex(text):
             if tok.type == "NAME":
-                if keyword.iskeyword(tok) or (keyword.issoftkeyword(tok) and tok != "_"):
+                if keyword.iskeyword(tok):
                     raise _fail(text, f"Python keyword `{tok}` is not allowed in expressions",
                                 tok.start_pos, len(tok),
                                 hint="expressions contain only numbers, names, + - * / **, parentheses and functions")
