@@ -55,7 +55,8 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from .errors import ControllerDivergedError, LtlplanError, MissionError, NoAcceptingPathError
+from .errors import (ControllerDivergedError, ControllerError, LtlplanError, MissionError,
+                     NoAcceptingPathError)
 
 __all__ = [
     "run", "MissionResult", "Segment", "AutomatonStep", "Replan", "Violation", "Progress",
@@ -709,6 +710,12 @@ class _Runner:
         except KeyboardInterrupt:
             self._finish_segment(index, phase, stage, t0, duration, mon, None, "interrupted", learning)
             raise
+        except ControllerError as exc:
+            if not self.segments:  # nothing ran yet: bad settings or a bad first sub-problem
+                raise
+            self._finish_segment(index, phase, stage, t0, duration, mon, None, "error", learning)
+            raise _Stop("controller-error", f"the controller refused {phase} {index} at "
+                                            f"t = {t0:.3f} s: {exc}") from exc
         if mon.outcome is not None:
             outcome = mon.outcome
         elif getattr(result, "stop_reason", "duration") == "wall":
@@ -962,6 +969,10 @@ def run(mission, *, seed: int | None = None, progress: Callable[[Progress], None
     runner = _Runner(mission, progress)
     try:
         result = _execute(runner, wall0)
+    except LtlplanError as exc:  # bad input found once work started: say so in the folder too
+        if writer is not None:
+            writer.fail(mission, f"{type(exc).__name__}: {exc}")
+        raise
     except KeyboardInterrupt:
         t = runner.t
         if runner._current is not None and runner._current.samples_t:

@@ -152,6 +152,13 @@ class OutputWriter:
             "verdict": "RUNNING: the run has not finished (or was killed)",
             "mission": {"name": mission.name, "path": mission.path}}))
 
+    def fail(self, mission, message: str) -> None:
+        """Mark the run as ended by an error before it produced results."""
+        atomic_write_text(self.out / "report.json", _dump({
+            "complete": False, "reason": "error", "satisfied": False,
+            "verdict": f"ERROR: {message.splitlines()[0] if message else 'error'}",
+            "error": message, "mission": {"name": mission.name, "path": mission.path}}))
+
     def write(self, result, *, plots: bool = True) -> dict[str, str]:
         """Write everything for ``result``; ``report.json`` last.  Returns name -> description."""
         from .summary import report_dict

@@ -112,3 +112,11 @@ def test_ctrl_c_while_drawing_plots(tmp_path, monkeypatch):
     assert "while writing the outputs" in rep["verdict"]
     assert rep["satisfied"] is True  # the run itself had ended satisfied; only outputs are cut
     assert (tmp_path / "trace.csv").exists()
+
+
+def test_bad_controller_setting_exits_2_and_says_so(tmp_path, capsys):
+    code = main([QUICK, "--out", str(tmp_path), "--set", "controller.params.Q=-1", "--quiet"])
+    assert code == 2
+    assert "Q" in capsys.readouterr().err
+    rep = json.loads((tmp_path / "report.json").read_text())
+    assert rep["complete"] is False and rep["reason"] == "error" and "Q" in rep["error"]
