@@ -95,7 +95,11 @@ class ProgressLine:
             what = f"stage {p.segment}: {p.stage.source}->{p.stage.target}" + (f" ({goal})" if goal else "")
         letter = "{" + ",".join(sorted(p.letter)) + "}"
         line = (f"  {what}  t = {p.t:8.2f} s  [{p.t_segment:6.2f}/{p.duration:g} s]  "
-                f"checks {p.checks:6d}  letter {letter}  q = {p.cosafe_state}")
+                f"steps {p.checks:6d}  letter {letter}  q = {p.cosafe_state}")
+        import shutil
+
+        width = shutil.get_terminal_size((100, 24)).columns - 1
+        line = line[:max(width, 20)]  # a wrapped line cannot be rewritten with \r
         pad = max(0, self._width - len(line))
         self._width = len(line)
         self.stream.write("\r" + line + " " * pad)

@@ -92,7 +92,7 @@ def test_progress_line_and_overrides():
     line(ex.Progress(segment=1, phase="stage", stage=stage, t=1.5, t_segment=1.5, duration=60,
                      checks=42, letter=frozenset({"p3"}), cosafe_state=0, safe_state=0))
     text = buf.getvalue()
-    assert text.startswith("\r") and "stage 1: 0->1 (p1)" in text and "checks     42" in text
+    assert text.startswith("\r") and "stage 1: 0->1 (p1)" in text and "steps     42" in text
     line.clear()
     assert buf.getvalue().endswith("\r")
     assert parse_override("simulation.stage_time=5") == ("simulation.stage_time", 5)
