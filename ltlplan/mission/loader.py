@@ -124,10 +124,12 @@ class _Builder:
             raise self._expr_error(key, exc, "expected a number or a constant expression") from None
 
     def _expr_error(self, key: str, exc: ExpressionError, what: str = "invalid expression") -> MissionError:
+        from ..systems.expr import window
+
         offset = getattr(exc, "offset", max(0, exc.column - 1))
-        caret = " " * (exc.column - 1) + "^" * exc.length
-        text = exc.text if "\n" not in exc.text else exc.text.replace("\n", " ")
-        return self.error(key, f"{what}: {exc.reason}\n    {text}\n    {caret}", offset=offset)
+        shown, shift = window(_one_line(exc.text), offset)
+        caret = " " * shift + "^" * max(1, min(exc.length, len(shown) - shift))
+        return self.error(key, f"{what}: {exc.reason}\n    {shown}\n    {caret}", offset=offset)
 
     # ------------------------------------------------------------------ driver
     def build(self):

@@ -51,7 +51,7 @@ from ..errors import ExpressionError
 __all__ = [
     "Num", "Var", "Op", "Expr", "FUNCTIONS", "CONSTANTS", "MAX_LENGTH", "MAX_DEPTH",
     "parse_expression", "evaluate_constant", "compile_vector", "compile_matrix", "compile_array",
-    "CompiledArray", "diff", "to_string", "check_name",
+    "CompiledArray", "diff", "to_string", "check_name", "window",
 ]
 
 #: longest accepted expression, in characters
@@ -171,6 +171,12 @@ def _fold(op: str, args: Sequence[Expr]) -> Expr | None:
 
 def add(*terms: Expr) -> Expr:
     """Sum, flattened, with constants folded and zeros dropped."""
+    if len(terms) == 2:  # fast path for long chains a + b + c + ... (linear, not quadratic)
+        a, b = terms
+        if isinstance(a, Op) and a.op == "add" and not isinstance(b, Num) and not (isinstance(b, Op) and b.op == "add"):
+            if isinstance(a.args[-1], Num):
+                return Op("add", a.args[:-1] + (b, a.args[-1]))
+            return Op("add", a.args + (b,))
     flat: list[Expr] = []
     const = 0.0
     for t in terms:
@@ -186,6 +192,10 @@ def add(*terms: Expr) -> Expr:
 
 def mul(*factors: Expr) -> Expr:
     """Product, flattened, with constants folded (a zero factor gives 0)."""
+    if len(factors) == 2:  # fast path for long chains a * b * c * ...
+        a, b = factors
+        if isinstance(a, Op) and a.op == "mul" and not isinstance(b, Num) and not (isinstance(b, Op) and b.op == "mul"):
+            return Op("mul", a.args + (b,))
     flat: list[Expr] = []
     const = 1.0
     for t in factors:
@@ -430,9 +440,42 @@ _OPERATOR_SYMBOLS = {"PLUS": "+", "MINUS": "-", "STAR": "*", "SLASH": "/", "__AN
                      "LPAR": "(", "RPAR": ")", "COMMA": ","}
 
 
+_WINDOW = 100
+
+
+def window(text: str, pos: int) -> tuple[str, int]:
+    """A piece of at most about 100 characters of ``text`` around ``pos``, and ``pos`` in it.
+
+    Used to echo long expressions in messages.
+
+    Examples
+    --------
+    >>> window("x" * 500, 300)
+    ('...xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx...', 53)
+    """
+    if len(text) <= _WINDOW:
+        return text, pos
+    start = max(0, pos - _WINDOW // 2)
+    end = min(len(text), start + _WINDOW)
+    start = max(0, end - _WINDOW)
+    piece = text[start:end]
+    shift = pos - start
+    if start > 0:
+        piece, shift = "..." + piece, shift + 3
+    if end < len(text):
+        piece += "..."
+    return piece, shift
+
+
 def _fail(text: str, msg: str, pos: int, length: int = 1, hint: str | None = None) -> ExpressionError:
-    err = ExpressionError(msg + (f"; {hint}" if hint else ""), text=text, column=pos + 1, length=length)
-    err.offset = pos
+    shown, shift = window(text, pos)
+    err = ExpressionError(msg + (f"; {hint}" if hint else ""), text=shown, column=shift + 1,
+                          length=min(length, max(1, len(shown) - shift)))
+    # the position in the full text (the message shows a window of long texts)
+    err.text, err.column, err.offset = text, pos + 1, pos
+    if shown is not text:
+        caret = " " * shift + "^" * err.length
+        err.args = (f"{err.reason} (column {pos + 1})\n  {shown}\n  {caret}",)
     return err
 
 
@@ -557,7 +600,7 @@ def parse_expression(text: str, names: Sequence[str] = (), params: Mapping[str, 
         raise ExpressionError(f"an expression must be a string or a number, got {type(text).__name__}",
                               text=repr(text), column=1)
     if len(text) > MAX_LENGTH:
-        raise _fail(text[:60] + "...", f"expression too long ({len(text)} characters; the limit is {MAX_LENGTH})", 0)
+        raise _fail(text, f"expression too long ({len(text)} characters; the limit is {MAX_LENGTH})", 0)
     if not text.strip():
         raise _fail(text, "empty expression", 0)
     variables = {str(n): i for i, n in enumerate(names)}
@@ -630,6 +673,8 @@ def _build(text: str, tree, variables: Mapping[str, int], params: Mapping[str, f
                 "pos": lambda: nodes[0],
                 "pow": lambda: power(nodes[0], nodes[1]),
             }[kind]()
+        if isinstance(node, Num):
+            depth = 1
         if depth > MAX_DEPTH:
             raise _fail(text, f"expression nested too deeply (more than {MAX_DEPTH} levels)", pos)
         if isinstance(node, Num) and not math.isfinite(node.value):

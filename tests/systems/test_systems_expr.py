@@ -218,3 +218,13 @@ def test_compiled_matches_reference_evaluation(text):
     again = E.parse_expression(E.to_string(node), NAMES)
     for x in ([0.3, -1.2], [1.5, 0.25]):
         assert _eval_tree(again, x) == pytest.approx(_eval_tree(node, x), rel=1e-12, abs=1e-12)
+
+
+def test_long_chains_are_linear_and_long_errors_are_windowed():
+    assert E.evaluate_constant("+".join(["2"] * 4999)) == 9998.0
+    f = E.compile_vector(["*".join(["x1"] * 50) + " - " + "-".join(["x2"] * 3000)], NAMES)
+    assert f(np.array([1.0, 1.0]))[0] == 1.0 - (1 - 2999)
+    with pytest.raises(ExpressionError) as info:
+        E.parse_expression("x1+" * 3000 + "y", NAMES)
+    assert info.value.column == 6001 and info.value.offset == 6000
+    assert "(column 6001)" in str(info.value) and len(str(info.value)) < 400
