@@ -223,7 +223,7 @@ def test_compiled_matches_reference_evaluation(text):
 def test_long_chains_are_linear_and_long_errors_are_windowed():
     assert E.evaluate_constant("+".join(["2"] * 4999)) == 9998.0
     f = E.compile_vector(["*".join(["x1"] * 50) + " - " + "-".join(["x2"] * 3000)], NAMES)
-    assert f(np.array([1.0, 1.0]))[0] == 1.0 - (1 - 2999)
+    assert f(np.array([1.0, 1.0]))[0] == 1.0 - 3000
     with pytest.raises(ExpressionError) as info:
         E.parse_expression("x1+" * 3000 + "y", NAMES)
     assert info.value.column == 6001 and info.value.offset == 6000
