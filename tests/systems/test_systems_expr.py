@@ -226,5 +226,5 @@ def test_long_chains_are_linear_and_long_errors_are_windowed():
     assert f(np.array([1.0, 1.0]))[0] == 1.0 - 3000
     with pytest.raises(ExpressionError) as info:
         E.parse_expression("x1+" * 3000 + "y", NAMES)
-    assert info.value.column == 6001 and info.value.offset == 6000
-    assert "(column 6001)" in str(info.value) and len(str(info.value)) < 400
+    assert info.value.column == 9001 and info.value.offset == 9000
+    assert "(column 9001)" in str(info.value) and len(str(info.value)) < 400
