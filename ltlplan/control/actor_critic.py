@@ -290,11 +290,11 @@ class BarrierActorCritic(ParamsMixin):
         ``L`` used.
     """
 
-    def __init__(self, *, Q: Any = 800.0, input_bound: float | None = 10.0, discount: float = 0.1,
+    def __init__(self, *, Q: Any = 1.0, input_bound: float | None = 3.0, discount: float = 0.1,
                  gamma1: float = 1.0, beta: float = 0.6, lipschitz: float | str = "auto",
-                 critic_rate: float = 5.0, actor_rate: float = 0.5,
+                 critic_rate: float = 100.0, actor_rate: float = 0.5,
                  basis: str | Basis = "quadratic", actor_basis: str | Basis = "critic",
-                 init: str = "lqr", exploration: Any = None,
+                 init: str = "lqr", exploration: Any = Exploration(amplitude=1.0, until=50.0),
                  sampling: str = "event", period: float = 0.05, trigger_floor: float = 1e-7,
                  min_dwell: float = 1e-3, rtol: float = 1e-6, atol: float = 1e-8,
                  max_step: float = 0.1, s_max: float = 30.0, seed: int = 0) -> None:

@@ -1,0 +1,253 @@
+"""BarrierActorCritic: the known answers of controller-math.md section 6, events, safety."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from ltlplan.control import TrackingProblem, get
+from ltlplan.control.actor_critic import BarrierActorCritic, saturation_cost
+from ltlplan.control.basis import QuadraticBasis
+from ltlplan.systems import ControlAffine, Polytope, Reference, get_model
+
+CIRCLE = [[0.0, 0.5], [-0.5, 0.0]]
+
+
+def linear_system(A, B):
+    A = np.asarray(A, float)
+    B = np.asarray(B, float)
+    n, m = B.shape
+    return ControlAffine(lambda x: x @ A.T, lambda x: np.broadcast_to(B, x.shape[:-1] + B.shape).copy(),
+                         [f"x{i + 1}" for i in range(n)], [f"u{j + 1}" for j in range(m)])
+
+
+# ---------------------------------------------------------------- 1. Vamvoudakis & Lewis 2010
+def _vl(exploration):
+    prob = TrackingProblem(get_model("paper"), Reference.constant([0.0, 0.0]))
+    ctrl = BarrierActorCritic(Q=1.0, input_bound=None, discount=0.0, gamma1=1.0,
+                              basis="quadratic-error", critic_rate=100.0, actor_rate=0.5,
+                              exploration=exploration)
+    res = ctrl.learn(prob, np.array([0.5, -0.5]), 30.0, initial_weights=(np.ones(3), np.ones(3)))
+    return ctrl, res
+
+
+def test_vamvoudakis_lewis_known_weights_and_policy():
+    ctrl, res = _vl(dict(amplitude=5.0, until=24.0))
+    assert res.basis_labels == ("e_x1^2", "e_x1*e_x2", "e_x2^2")
+    np.testing.assert_allclose(res.critic_weights, [0.5, 0.0, 1.0], atol=0.02)
+    g = np.linspace(-1, 1, 21)
+    grid = np.array([[a, b] for a in g for b in g])
+    ustar = -(np.cos(2 * grid[:, 0]) + 2) * grid[:, 1]
+    u = ctrl.policy(0.0, grid)[:, 0]
+    assert np.abs(u - ustar).max() <= 0.02 * np.abs(ustar).max()
+    # value function too
+    V = ctrl.value(0.0, grid)
+    np.testing.assert_allclose(V, 0.5 * grid[:, 0] ** 2 + grid[:, 1] ** 2, atol=0.02)
+    assert any("lambda = inf" in n for n in res.notes)
+
+
+def test_without_probing_noise_the_weights_are_wrong():
+    _, res = _vl(None)
+    assert np.abs(res.critic_weights - [0.5, 0.0, 1.0]).max() > 0.1
+
+
+# ---------------------------------------------------------------- 2. linear-quadratic
+SYSTEMS = {
+    "2-state": ([[0.0, 1.0], [-1.0, -0.5]], [[0.0], [1.0]]),
+    "3-state": ([[-0.5, 1.0, 0.0], [0.0, -0.2, 1.0], [0.3, 0.0, -1.0]], [[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]]),
+}
+
+
+def _lq_case(A, B, H, gamma, duration, amp, alpha, z0=1.0):
+    A, B = np.asarray(A, float), np.asarray(B, float)
+    n = A.shape[0]
+    sysm = linear_system(A, B)
+    Q = np.eye(n)
+    if H is None:
+        ref = Reference.constant(np.zeros(n))
+        Aa, Ba, Qa = A, B, Q
+        basis = "quadratic-error"
+    else:
+        ref = Reference.linear(H, np.r_[z0, np.zeros(n - 1)])
+        Aa = np.block([[A, A - H], [np.zeros((n, n)), H]])
+        Ba = np.r_[B, np.zeros_like(B)]
+        Qa = scipy.linalg.block_diag(Q, np.zeros((n, n)))
+        basis = "quadratic"
+    P = scipy.linalg.solve_continuous_are(Aa - gamma / 2 * np.eye(Aa.shape[0]), Ba, Qa, np.eye(B.shape[1]))
+    ctrl = BarrierActorCritic(Q=1.0, input_bound=None, discount=gamma, gamma1=1.0, basis=basis,
+                              critic_rate=alpha, actor_rate=0.5,
+                              exploration=dict(amplitude=amp, until=0.9 * duration))
+    prob = TrackingProblem(sysm, ref)
+    qb = QuadraticBasis(Aa.shape[0], None if H is None else None)
+    if H is None:
+        qb = QuadraticBasis(2 * n, range(n))
+        Pfull = scipy.linalg.block_diag(P, np.zeros((n, n)))
+    else:
+        Pfull = P
+    theta_true = qb.weights_from_matrix(Pfull)
+    theta0 = 0.6 * theta_true  # a stabilising but wrong start
+    res = ctrl.learn(prob, np.r_[0.5, np.zeros(n - 1)], duration, initial_weights=(theta0, theta0))
+    P_learned = qb.matrix(res.critic_weights)
+    return P_learned, Pfull, ctrl, res
+
+
+@pytest.mark.parametrize("name", ["2-state", "3-state"])
+def test_lq_regulation_matches_care(name):
+    A, B = SYSTEMS[name]
+    Pl, Pt, _, _ = _lq_case(A, B, None, 0.0, 40.0, 3.0, 400.0)
+    assert np.linalg.norm(Pl - Pt) <= 0.02 * np.linalg.norm(Pt)
+
+
+@pytest.mark.parametrize("name, tol", [("2-state", 0.05), ("3-state", 0.15)])
+def test_lq_tracking_linear_exosystem_approaches_discounted_augmented_care(name, tol):
+    """Tracking z' = H z (a circle): the learned P approaches the discounted augmented CARE.
+
+    NOT the 2% of the regulation case: along one trajectory the reference directions are
+    excited only weakly (z1^2 + z2^2 is constant, z3 = 0), so the normalised-gradient critic
+    converges slowly there; we check the directions that the reference visits (e and z1, z2)
+    and that the error fell well below the 40% it started from (5% and 15%).
+    """
+    A, B = SYSTEMS[name]
+    n = len(A)
+    H = np.zeros((n, n))
+    H[0, 1], H[1, 0] = 1.5, -1.5
+    Pl, Pt, ctrl, res = _lq_case(A, B, H, 1.0, 60.0, 3.0, 100.0, z0=0.3)
+    idx = np.ix_(range(n + 2), range(n + 2))
+    assert np.linalg.norm(Pl[idx] - Pt[idx]) <= tol * np.linalg.norm(Pt[idx])
+
+
+# ---------------------------------------------------------------- 3. safety
+def test_tight_box_aggressive_exploration_never_leaves():
+    box = Polytope.box([-0.62, -0.62], [0.62, 0.62])
+    prob = TrackingProblem(get_model("paper"), Reference.linear(CIRCLE, [0.0, 0.5]), box)
+    # exploration six times the input bound: the applied input is saturated most of the time
+    ctrl = BarrierActorCritic(Q=50.0, input_bound=2.0, critic_rate=1.0,
+                              exploration=dict(amplitude=12.0, until=10.0))
+    res = ctrl.learn(prob, np.array([0.55, -0.55]), 10.0)
+    assert res.stop_reason == "duration"
+    assert np.all(box.contains(res.x)) and res.min_safety_margin > 0
+    assert np.all(np.abs(res.u) <= 2.0) and res.max_abs_u <= 2.0
+    assert res.max_abs_u > 1.9  # the exploration really saturates
+    # the reference comes within 0.12 of the faces
+    assert box.margin(res.z).min() < 0.13
+
+
+def test_drift_into_a_face_stops_at_the_wall_without_leaving():
+    drift = ControlAffine(lambda x: np.ones_like(x), lambda x: np.ones(x.shape + (1,)), ["x"], ["u"])
+    box = Polytope.box([-1.0], [1.0])
+    prob = TrackingProblem(drift, Reference.constant([0.0]), box)
+    ctrl = BarrierActorCritic(Q=1.0, input_bound=0.1, exploration=None)
+    res = ctrl.learn(prob, np.array([0.0]), 5.0)
+    assert res.stop_reason == "wall"
+    assert np.all(res.x <= 1.0) and res.t_final < 1.2
+    assert any("face" in n for n in res.notes)
+
+
+# ---------------------------------------------------------------- 4. intermittent, paper example
+@pytest.fixture(scope="module")
+def paper_learned():
+    prob = TrackingProblem(get_model("paper"), Reference.linear(CIRCLE, [0.0, 0.5]),
+                           Polytope.box([-30, -30], [30, 30]))
+    ctrl = BarrierActorCritic(Q=800.0)
+    res = ctrl.learn(prob, np.array([1.0, -1.0]), 100.0)
+    return prob, ctrl, res
+
+
+def test_paper_example_learning_run(paper_learned):
+    prob, ctrl, res = paper_learned
+    assert res.min_safety_margin > 0 and res.max_abs_u < ctrl.input_bound
+    assert res.n_events < res.n_steps
+    assert res.tracking_error[res.t > 5].max() < 0.6  # inside eps after the transient
+    assert res.tracking_error[0] > 1.5
+    # the actor changes only at events
+    jumps = np.flatnonzero(np.any(np.diff(res.actor_history, axis=0) != 0, axis=1)) + 1
+    assert set(res.t[jumps]) <= set(res.event_times)
+
+
+def test_paper_example_intermittent_vs_continuous(paper_learned):
+    prob, ctrl, res = paper_learned
+    ev = ctrl.run(prob, res.x_final, 60.0, t0=res.t_final)
+    co = ctrl.run(prob, res.x_final, 60.0, t0=res.t_final, sampling="continuous")
+    assert ev.mean_inter_event_time >= 0.1
+    assert ev.min_inter_event_time > 0
+    assert abs(ev.cost - co.cost) <= 0.1 * co.cost
+    assert ev.tracking_error.max() < 1.0  # bounded (not -> 0)
+    assert ev.n_events < 0.7 * co.n_steps
+
+
+def test_event_times_are_located_on_the_trigger_surface(paper_learned):
+    prob, ctrl, res = paper_learned
+    run = ctrl.run(prob, res.x_final, 10.0, t0=res.t_final)
+    T = __import__("ltlplan.control.barrier", fromlist=["BarrierTransform"]).BarrierTransform(prob.safe_set)
+    S = T.to_s(run.x)
+    Zs = T.to_s(run.z)
+    X = np.c_[S - Zs, Zs]
+    lam, g1, beta, L = ctrl.input_bound, ctrl.gamma1, ctrl.beta, ctrl.lipschitz_
+    checked = 0
+    for j in range(1, run.n_events - 1):
+        i0 = np.searchsorted(run.t, run.event_times[j - 1])
+        i1 = np.searchsorted(run.t, run.event_times[j])
+        if run.event_times[j] - run.event_times[j - 1] <= ctrl.min_dwell * 1.01:
+            continue
+        v_hat = lam * np.arctanh(run.u_hat[i1 - 1] / lam)
+        R = saturation_cost(v_hat, lam, g1)
+        e = X[i1, :2]
+        thr = max(((0.5 - beta ** 2) * 800.0 * e @ e + R) / (L ** 2 * lam * g1), ctrl.trigger_floor)
+        lhs = np.sum((X[i0] - X[i1]) ** 2)
+        assert lhs == pytest.approx(thr, rel=1e-5)
+        checked += 1
+    assert checked > 20
+
+
+# ---------------------------------------------------------------- 5. cost and policy agree
+@pytest.mark.parametrize("lam", [None, 0.7, 5.0])
+def test_dH_du_vanishes_at_the_policy(lam):
+    rng = np.random.default_rng(1)
+    g1 = 1.7
+    for _ in range(5):
+        Gt_dV = rng.normal(size=2) * 3
+        v = -Gt_dV / (2 * g1)
+        u_star = v if lam is None else lam * np.tanh(v / lam)
+
+        def H(u):
+            a = u if lam is None else lam * np.arctanh(u / lam)
+            return Gt_dV @ u + saturation_cost(a, lam, g1)
+
+        for j in range(2):
+            h = 1e-6 * (1 if lam is None else min(1.0, lam - abs(u_star[j])))
+            e = np.zeros(2)
+            e[j] = h
+            assert (H(u_star + e) - H(u_star - e)) / (2 * h) == pytest.approx(0.0, abs=1e-5)
+
+
+# ---------------------------------------------------------------- 6. monitor, warm start, baseline
+def test_monitor_stops_and_warm_start_notes():
+    prob = TrackingProblem(get_model("paper"), Reference.linear(CIRCLE, [0.0, 0.5]),
+                           Polytope.box([-30, -30], [30, 30]))
+    ctrl = BarrierActorCritic(Q=800.0)
+    seen = []
+
+    def mon(t, x):
+        seen.append(t)
+        return t >= 7.0
+
+    res = ctrl.learn(prob, np.array([1.0, -1.0]), 10.0, t0=5.0, monitor=mon)
+    assert res.stop_reason == "monitor" and 7.0 <= res.t_final < 7.2
+    assert seen[0] == 5.0 and res.t[0] == 5.0 and res.t_final == seen[-1]
+    np.testing.assert_allclose(res.z[0], [0.5 * np.sin(2.5), 0.5 * np.cos(2.5)], atol=1e-12)
+    res2 = ctrl.learn(prob, res.x_final, 1.0, t0=res.t_final, initial_weights=res.weights)
+    assert "warm start from the given initial_weights" in res2.notes
+    np.testing.assert_allclose(res2.critic_history[0], res.critic_weights)
+    res3 = ctrl.learn(prob, res.x_final, 1.0, t0=res.t_final, initial_weights=(np.ones(3), np.ones(3)))
+    assert any("initial_weights ignored" in n for n in res3.notes)
+
+
+def test_lqr_baseline_periodic_and_saturated():
+    prob = TrackingProblem(get_model("paper"), Reference.linear(CIRCLE, [0.0, 0.5]),
+                           Polytope.box([-30, -30], [30, 30]))
+    base = get("barrier-lqr")(Q=800.0, input_bound=1.5, period=0.1)
+    res = base.learn(prob, np.array([1.0, -1.0]), 10.0)
+    assert res.controller == "barrier-lqr" and res.n_events == 101
+    np.testing.assert_allclose(np.diff(res.event_times), 0.1, atol=1e-9)
+    assert res.max_abs_u <= 1.5 and res.max_abs_u > 1.4  # saturated at the start
+    assert res.tracking_error[-1] < 0.6
+    np.testing.assert_array_equal(res.critic_history[0], res.critic_history[-1])
