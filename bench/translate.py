@@ -17,7 +17,11 @@ Run (from the repository root)::
 Every measurement runs in its own subprocess (``--worker``) with a timeout
 (``--timeout``, 60 s by default; 10 s with ``--quick``), so a slow peer cannot
 hang the table.  Times are measured inside the worker around parsing and
-translation only (interpreter start and imports excluded).  When a peer times
+translation only: interpreter start, imports and one-time set-up (parser
+tables, a first translation of ``F(a)``) are excluded, for every tool alike.
+The main column is CPU seconds (MONA's included, as a child process), which
+is robust on a shared machine; fast runs (< 0.2 s) are repeated up to 5
+times and the best is kept (as ``timeit`` does).  When a peer times
 out on a family, its larger ``n`` are skipped.  ``MB`` is the peak resident
 memory of our worker process (``ru_maxrss``: interpreter and numpy included).
 
@@ -182,44 +186,67 @@ def _live(states, accepting, edges) -> int:
     return len(seen & set(states))
 
 
+def _clock() -> tuple[float, float]:
+    """(wall, cpu) where cpu counts this process and its finished children (MONA)."""
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.perf_counter(), time.process_time() + ch.ru_utime + ch.ru_stime
+
+
+def _measure(fn):
+    """``(result, wall, cpu)``: the best of up to 5 runs while a run takes under 0.2 s."""
+    best = None
+    for k in range(5):
+        w0, c0 = _clock()
+        result = fn()
+        w1, c1 = _clock()
+        if best is None or c1 - c0 < best[2]:
+            best = (result, w1 - w0, c1 - c0)
+        if c1 - c0 > 0.2:
+            break
+    return best
+
+
 def _worker(tool: str, text: str) -> dict:
+    """Measure one translation; one-time set-up (imports, parser tables, a first small
+    translation) is done first, for every tool alike."""
     if tool == "ours":
         from ltlplan.automata import translate
         from ltlplan.logic.parser import parse
 
-        t0 = time.perf_counter()
-        a = translate(parse(text))
-        dt = time.perf_counter() - t0
+        translate(parse("F(a)"))  # warm: lark tables, numpy
+        a, wall, cpu = _measure(lambda: translate(parse(text)))
         live = a.num_states - (a.rejecting_sink is not None)
-        return {"states": a.num_states, "live": live, "seconds": dt,
+        return {"states": a.num_states, "live": live, "seconds": wall, "cpu": cpu,
                 "mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
     if tool == "flloat":
         from flloat.parser.ltlf import LTLfParser
 
-        t0 = time.perf_counter()
-        a = LTLfParser()(text).to_automaton()
-        dt = time.perf_counter() - t0
+        parser = LTLfParser()
+        parser("F(a)").to_automaton()
+        a, wall, cpu = _measure(lambda: parser(text).to_automaton())
         edges = [(s, t) for s, _, t in a.get_transitions()]
         return {"states": len(a.states), "live": _live(a.states, a.accepting_states, edges),
-                "seconds": dt}
+                "seconds": wall, "cpu": cpu}
     if tool == "ltlf2dfa":
         from ltlf2dfa.parser.ltlf import LTLfParser
 
-        t0 = time.perf_counter()
-        dot = LTLfParser()(text).to_dfa()
-        dt = time.perf_counter() - t0
+        parser = LTLfParser()
+        parser("F(a)").to_dfa()
+        dot, w, c = _measure(lambda: parser(text).to_dfa())
+        w0, c0, w1, c1 = 0.0, 0.0, w, c
         states, accepting, edges = set(), set(), []
         for line in dot.splitlines():
             line = line.strip().rstrip(";")
             if line.startswith("node [shape = doublecircle]"):
                 accepting |= {int(x) for x in line.split("]", 1)[1].replace(";", " ").split()}
             elif "->" in line and not line.startswith("init"):
-                s, rest = line.split("->", 1)
-                t = rest.split("[", 1)[0]
-                edges.append((int(s), int(t)))
-                states |= {int(s), int(t)}
+                src, rest = line.split("->", 1)
+                dst = rest.split("[", 1)[0]
+                edges.append((int(src), int(dst)))
+                states |= {int(src), int(dst)}
         states |= accepting
-        return {"states": len(states), "live": _live(states, accepting, edges), "seconds": dt}
+        return {"states": len(states), "live": _live(states, accepting, edges),
+                "seconds": w1 - w0, "cpu": c1 - c0}
     raise SystemExit(f"unknown tool {tool}")
 
 
@@ -239,12 +266,12 @@ def run_worker(tool: str, text: str, timeout: float) -> dict:
 # ------------------------------------------------------------------------------------------
 # table
 # ------------------------------------------------------------------------------------------
-def _fmt_t(r) -> str:
+def _fmt_t(r, key="cpu") -> str:
     if r is None:
         return "-"
     if "error" in r:
         return ">timeout" if r["error"] == "timeout" else "error"
-    return f"{r['seconds']:.3f}"
+    return f"{r[key]:.3f}"
 
 
 def _fmt_live(r) -> str:
@@ -257,20 +284,22 @@ def _ratio(peer, ours) -> str:
     if peer is None or ours is None or "error" in ours:
         return "-"
     if "error" in peer:
-        return f">{TIMEOUT / max(ours['seconds'], 1e-6):.0f}x" if peer["error"] == "timeout" else "-"
-    return f"{peer['seconds'] / max(ours['seconds'], 1e-6):.0f}x"
+        return f">{TIMEOUT / max(ours['cpu'], 1e-6):.0f}x" if peer["error"] == "timeout" else "-"
+    return f"{peer['cpu'] / max(ours['cpu'], 1e-6):.0f}x"
 
 
-HEADER = (f"{'family':<12} {'n':>3} {'states':>6} | {'live: ours':>10} {'flloat':>6} {'l2dfa':>6} | "
-          f"{'s: ours':>8} {'flloat':>9} {'l2dfa':>9} | {'x flloat':>9} {'x l2dfa':>8} | {'MB':>5}")
+HEADER = (f"{'family':<11} {'n':>3} {'states':>6} | {'live:ours':>9} {'flloat':>6} {'l2dfa':>6} | "
+          f"{'cpu s:ours':>10} {'flloat':>9} {'l2dfa':>9} | {'x flloat':>8} {'x l2dfa':>8} | "
+          f"{'wall':>6} {'MB':>4}")
 
 
 def row(family: str, n, ours, fl, l2) -> str:
-    st = str(ours["states"]) if ours and "error" not in ours else "?"
-    mb = f"{ours['mb']:.0f}" if ours and "mb" in ours else "-"
-    return (f"{family:<12} {n!s:>3} {st:>6} | {_fmt_live(ours):>10} {_fmt_live(fl):>6} "
-            f"{_fmt_live(l2):>6} | {_fmt_t(ours):>8} {_fmt_t(fl):>9} {_fmt_t(l2):>9} | "
-            f"{_ratio(fl, ours):>9} {_ratio(l2, ours):>8} | {mb:>5}")
+    ok = ours is not None and "error" not in ours
+    st = str(ours["states"]) if ok else "?"
+    mb = f"{ours['mb']:.0f}" if ok else "-"
+    return (f"{family:<11} {n!s:>3} {st:>6} | {_fmt_live(ours):>9} {_fmt_live(fl):>6} "
+            f"{_fmt_live(l2):>6} | {_fmt_t(ours):>10} {_fmt_t(fl):>9} {_fmt_t(l2):>9} | "
+            f"{_ratio(fl, ours):>8} {_ratio(l2, ours):>8} | {_fmt_t(ours, 'seconds'):>6} {mb:>4}")
 
 
 TIMEOUT = 60.0
@@ -310,10 +339,11 @@ def main(argv=None) -> int:
     TIMEOUT = args.timeout or (10.0 if args.quick else 60.0)
     only = {x for x in args.only.split(",") if x}
     tools = [] if args.no_peers else ["flloat", "ltlf2dfa"]
-    print(f"# ltlplan.translate vs flloat 0.3.0 and LTLf2DFA 2.0.0; peer timeout {TIMEOUT:.0f} s; "
-          f"times in seconds (excluding interpreter start); 'states' = our complete minimal DFA "
-          f"(rejecting sink counted); 'live' = states without the rejecting sink; "
-          f"'x peer' = peer time / our time; MB = peak RSS of our worker")
+    print(f"# ltlplan.translate vs flloat 0.3.0 and LTLf2DFA 2.0.0; peer timeout {TIMEOUT:.0f} s "
+          f"(wall); cpu s = CPU seconds of parse + translation (MONA's included; interpreter "
+          f"start and imports excluded); wall = our wall-clock seconds; 'states' = our complete "
+          f"minimal DFA (rejecting sink counted); 'live' = states without the rejecting sink; "
+          f"'x peer' = peer cpu / our cpu; MB = peak RSS of our worker process")
     print(HEADER)
     print("-" * len(HEADER))
     for family, (build, sizes) in FULL.items():
@@ -350,21 +380,21 @@ def main(argv=None) -> int:
             if "error" in ours:
                 print(f"random: ours failed on {text}: {ours['error']}")
                 continue
-            tot["ours"] += ours["seconds"]
-            worst["ours"] = max(worst["ours"], ours["seconds"])
+            tot["ours"] += ours["cpu"]
+            worst["ours"] = max(worst["ours"], ours["cpu"])
             max_states = max(max_states, ours["states"])
             for tool in tools:
                 r = run_worker(tool, text, min(TIMEOUT, 20.0))
                 if "error" in r:
                     fails[tool] += 1
                     continue
-                tot[tool] += r["seconds"]
-                worst[tool] = max(worst[tool], r["seconds"])
+                tot[tool] += r["cpu"]
+                worst[tool] = max(worst[tool], r["cpu"])
                 compared[tool] += 1
                 agree[tool] += r["live"] == ours["live"]
-                slower[tool] += r["seconds"] < ours["seconds"]
+                slower[tool] += r["cpu"] < ours["cpu"]
         print("-" * len(HEADER))
-        print(f"random ({count} formulas, largest {max_states} states): total seconds ours "
+        print(f"random ({count} formulas, largest {max_states} states): total cpu seconds ours "
               f"{tot['ours']:.3f} (worst {worst['ours']:.3f})")
         for tool in tools:
             print(f"  {tool}: total {tot[tool]:.3f} s (worst {worst[tool]:.3f}) on {compared[tool]} "

@@ -469,8 +469,10 @@ class _Progression:
 
     def _implication_closure(self) -> dict[int, list[int]]:
         """For each temporal obligation, the others known to imply it (transitively closed)."""
-        imp = _Implications(self.t)
         temporal = self.temporal_nodes
+        if len(temporal) < 2:
+            return {}
+        imp = _Implications(self.t)
         atoms = {i: self._atoms(i) for i in temporal}
         direct: dict[int, list[int]] = {y: [] for y in temporal}
         for y in temporal:
@@ -753,7 +755,7 @@ def _fingerprint_blocks(nodes, roots, acc, m, max_iter=200) -> list[int]:
     position).  States with equal languages always get equal fingerprints.
     """
     S, N = len(roots), len(nodes)
-    if N == 0 or S <= 1:
+    if N == 0 or S <= 64:  # small: plain Moore from {accepting, rejecting} is cheaper
         return [int(a) for a in acc]
     rng = np.random.default_rng(12345)
     channels = 2
