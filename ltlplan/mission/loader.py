@@ -274,7 +274,7 @@ class _Builder:
         if name not in available:
             raise self.error("system.model", f"unknown model `{name}`; built-in models: {', '.join(available)}",
                              hint=_closest(name, available))
-        params = spec["params"]
+        params = {k: _yaml12_number(v) for k, v in spec["params"].items()}
         factory = getattr(models, "_MODELS", {}).get(name)
         if factory is not None:
             try:
@@ -326,7 +326,7 @@ class _Builder:
         if not callable(fn):
             raise self.error("system.entry_point", f"module `{module_name}` has no function `{func_name}`")
         try:
-            system = fn(**spec["params"])
+            system = fn(**{k: _yaml12_number(v) for k, v in spec["params"].items()})
         except Exception as exc:
             raise self.error("system.entry_point", f"`{target}` failed: {type(exc).__name__}: {exc}") from None
         if not all(hasattr(system, a) for a in ("f", "g", "state_names", "input_names")):
@@ -682,9 +682,23 @@ class _Builder:
         return SimulationSpec(**values)
 
 
+_FLOAT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def _yaml12_number(v: Any) -> Any:
+    """``"1e-4"`` -> ``1e-4``: YAML 1.1 (PyYAML) reads exponents without a dot as strings."""
+    if isinstance(v, str) and _FLOAT.match(v.strip()):
+        return float(v)
+    if isinstance(v, list):
+        return [_yaml12_number(x) for x in v]
+    return v
+
+
 def _freeze(params: dict) -> dict:
-    """Controller/model parameters: nested numeric lists become read-only numpy arrays."""
+    """Controller/model parameters: numbers written ``1e-4`` become floats, nested numeric lists
+    read-only numpy arrays."""
     out = {}
+    params = {k: _yaml12_number(v) for k, v in params.items()}
     for k, v in params.items():
         if isinstance(v, list):
             try:

@@ -154,7 +154,8 @@ def test_model_params_and_entry_point():
 
 
 def test_controller_params_become_arrays():
-    m = _load(HEAD + Z1 + TAIL + "controller: {params: {Q: [[800, 0], [0, 800]], input_bound: 5}}\n")
+    m = _load(HEAD + Z1 + TAIL + "controller: {params: {Q: [[800, 0], [0, 800]], input_bound: 5, rtol: 1e-4}}\n")
+    assert m.controller.params["rtol"] == 1e-4  # PyYAML reads 1e-4 as a string
     Q = m.controller.params["Q"]
     assert isinstance(Q, np.ndarray) and Q.shape == (2, 2) and not Q.flags.writeable
     assert m.controller.name == "barrier-actor-critic"
