@@ -51,6 +51,14 @@ __all__ = ["Automaton"]
 Letter = Iterable[str]
 
 
+def _letter(letter) -> set | frozenset:
+    if isinstance(letter, (set, frozenset)):
+        return letter
+    if isinstance(letter, str):
+        raise TypeError(f"a letter is a set of atom names, e.g. {{{letter!r}}}, not a str")
+    return set(letter)
+
+
 def _atom_text(name: str) -> str:
     if name and (name[0].islower() or name[0] == "_") and all(c.isalnum() or c == "_" for c in name) \
             and name not in ("true", "false", "xor") and not _is_operator_word(name):
@@ -137,7 +145,7 @@ class Automaton:
         (0, 1)
         """
         self._check_state(state)
-        return self._step(state, letter if isinstance(letter, (set, frozenset)) else set(letter))
+        return self._step(state, _letter(letter))
 
     def _step(self, state: int, letter) -> int:
         nodes, order = self._nodes, self._order
@@ -158,8 +166,10 @@ class Automaton:
         1
         """
         self._check_state(state)
+        if isinstance(word, str):
+            raise TypeError("a word is a sequence of letters (sets of atom names), not a str")
         for letter in word:
-            state = self._step(state, letter if isinstance(letter, (set, frozenset)) else set(letter))
+            state = self._step(state, _letter(letter))
         return state
 
     def accepts(self, word: Iterable[Letter]) -> bool:

@@ -79,12 +79,14 @@ class BDD:
         if n is None:
             n = len(self.level)
             if self.node_limit is not None and n > self.node_limit:
+                k = self.states_hint
                 raise AutomatonTooLargeError(
                     f"translation stopped: the symbolic transition relation exceeded "
-                    f"{self.node_limit:,} decision-diagram nodes after {self.states_hint:,} "
-                    f"states (state limit {self.limit_hint:,}); the automaton would be too "
-                    f"large. Raise max_states or simplify the formula.",
-                    limit=self.limit_hint, reached=self.states_hint)
+                    f"{self.node_limit:,} decision-diagram nodes with {k:,} state"
+                    f"{'' if k == 1 else 's'} built (max_states={self.limit_hint:,} allows "
+                    f"10 nodes per state); the automaton would be too large. Raise "
+                    f"max_states or simplify the formula.",
+                    limit=self.limit_hint, reached=k)
             self.level.append(v)
             self.lo.append(lo)
             self.hi.append(hi)

@@ -234,3 +234,12 @@ def test_cli(capsys):
     assert main(["translate", coverage(10), "--max-states", "50"]) == 2
     err = capsys.readouterr().err
     assert "ltlplan: error:" in err and "Traceback" not in err
+
+
+def test_letters_must_be_sets_not_strings():
+    a = translate("F p1")
+    with pytest.raises(TypeError):
+        a.step(0, "p1")
+    with pytest.raises(TypeError):
+        a.accepts(["p1"])
+    assert a.accepts([("p1",)])
