@@ -48,8 +48,8 @@ MAX_DEPTH = 200
 #: precedence levels, lowest first: (operators, associativity)
 PRECEDENCE = (
     (("->", "<->"), "right"),
-    (("xor",), "left"),
     (("|",), "n-ary"),
+    (("xor",), "left"),
     (("&",), "n-ary"),
     (("U", "R", "W", "M"), "right"),
     (("F", "G"), "prefix"),

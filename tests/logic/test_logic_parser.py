@@ -32,7 +32,9 @@ p, q, r, a, b, c = (Atom(n) for n in "pqrabc")
     ("a <-> b -> c", Equiv(a, Implies(b, c))),
     ("a -> b <-> c", Implies(a, Equiv(b, c))),
     ("a xor b xor c", Xor(Xor(a, b), c)),
-    ("a xor b | c", Xor(a, Or((b, c)))),
+    ("a xor b | c", Or((Xor(a, b), c))),     # Spot: | binds weaker than xor
+    ("a | b xor c", Or((a, Xor(b, c)))),
+    ("a xor b & c", Xor(a, And((b, c)))),
     ("a -> b xor c", Implies(a, Xor(b, c))),
     ("a & b U c", And((a, Until(b, c)))),
     ("a U b & c", And((Until(a, b), c))),
