@@ -14,7 +14,7 @@ from ltlplan.planning.letters import holds, letter_bound, producible_letters
 from ltlplan.planning.predicates import TrackPredicate
 from ltlplan.systems import Reference
 
-from conftest import make_mission
+from planning_fixtures import make_mission
 
 NAMES = ["a", "b", "c", "d", "e", "f"]
 

@@ -12,7 +12,7 @@ import ltlplan
 from ltlplan.planning.letters import holds
 from ltlplan.planning.weights import STAGE_COST
 
-from conftest import paper_mission
+from planning_fixtures import paper_mission
 
 
 def test_two_stages(paper):

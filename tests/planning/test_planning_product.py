@@ -14,7 +14,7 @@ from ltlplan.planning.letters import holds, producible_letters
 from ltlplan.planning.predicates import InsidePredicate, TrackPredicate
 from ltlplan.systems import Polytope, Reference
 
-from conftest import make_mission, paper_mission, paper_tables, rescue_mission
+from planning_fixtures import make_mission, paper_mission, paper_tables, rescue_mission
 
 
 # -- letters -----------------------------------------------------------------------------
