@@ -253,7 +253,7 @@ class _Table:
         return None
 
 
-def _first_offender(f: Formula, prefixes: str) -> Formula | None:
+def _first_offender(f: Formula, prefixes: str, atoms: set | None = None) -> Formula | None:
     """First subformula whose operator, at its polarity, is outside the required class.
 
     Decided on the formula as written (before any constant folding), like
@@ -264,7 +264,11 @@ def _first_offender(f: Formula, prefixes: str) -> Formula | None:
     stack: list[tuple[Formula, int]] = [(f, 1)]  # polarity bits: 1 positive, 2 negative
     while stack:
         g, pol = stack.pop()
-        if isinstance(g, (Const, Atom)):
+        if isinstance(g, Atom):
+            if atoms is not None:
+                atoms.add(g.name)
+            continue
+        if isinstance(g, Const):
             continue
         if isinstance(g, Not):
             stack.append((g.operand, ((pol & 1) << 1) | ((pol & 2) >> 1)))
@@ -315,8 +319,12 @@ def _class_error(f: Formula, bad: Formula, prefixes: str) -> FormulaClassError:
     return FormulaClassError(msg, subformula=bad, operator=bad.symbol)
 
 
-def _prepare(formula: Formula | str, prefixes: str) -> tuple[Formula, _Table, int]:
-    """(source formula, node table, root of the guarantee NNF whose good prefixes are wanted)."""
+def _prepare(formula: Formula | str, prefixes: str,
+             atoms: set | None = None) -> tuple[Formula, _Table, int]:
+    """(source formula, node table, root of the guarantee NNF whose good prefixes are wanted).
+
+    The names of the atoms of the formula are added to ``atoms`` when given.
+    """
     if prefixes not in _PREFIXES:
         raise ValueError(f"prefixes must be one of {_PREFIXES!r}, not {prefixes!r}")
     if isinstance(formula, str):
@@ -324,7 +332,7 @@ def _prepare(formula: Formula | str, prefixes: str) -> tuple[Formula, _Table, in
         formula = parse(formula)
     if not isinstance(formula, Formula):
         raise TypeError(f"formula must be a Formula or a string, not {type(formula).__name__}")
-    bad = _first_offender(formula, prefixes)
+    bad = _first_offender(formula, prefixes, atoms)
     if bad is not None:
         raise _class_error(formula, bad, prefixes)
     table = _Table()
@@ -961,8 +969,9 @@ def translate(formula: Formula | str, *, prefixes: str = "good",
     """
     if not isinstance(max_states, int) or max_states < 1:
         raise ValueError(f"max_states must be a positive integer, not {max_states!r}")
-    source, table, root = _prepare(formula, prefixes)
-    atoms = sorted({h.name for h in iter_subformulas(source) if isinstance(h, Atom)})
+    names: set[str] = set()
+    source, table, root = _prepare(formula, prefixes, names)
+    atoms = sorted(names)
     order = sorted(atoms, key=_natural_key)
     old_limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(old_limit, 20_000))
