@@ -31,9 +31,10 @@ class Specification:
         What must always hold (syntactically safe; as parsed), or None.
     cosafe_text, safe_text : str
         The formulas as written in the file.
-    exclusive : tuple of frozenset of str
+    exclusive : tuple of frozenset of str, or None
         Groups of predicates of which at most one is true in any letter the workspace can
-        produce.  Default: one group with all tracking predicates (the paper's assumption).
+        produce.  ``None`` (the default) means one group with all tracking predicates (the
+        paper's assumption); ``()`` means no exclusions at all.
     constraints : tuple of Formula
         Further propositional formulas over predicate names that every producible letter
         satisfies (e.g. ``!(p1 & p4)``).
@@ -43,7 +44,7 @@ class Specification:
     safe: Formula | None
     cosafe_text: str
     safe_text: str | None
-    exclusive: tuple[frozenset[str], ...] = ()
+    exclusive: tuple[frozenset[str], ...] | None = None
     constraints: tuple[Formula, ...] = ()
 
 

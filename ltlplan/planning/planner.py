@@ -4,9 +4,9 @@
 
 1. **Letters.**  The letters the workspace can produce over the predicates of the two formulas
    (:func:`ltlplan.planning.letters.producible_letters`): exclusive groups and constraints.
-   ``Specification.exclusive == ()`` means the default, the tracking predicates pairwise
-   exclusive (the paper's assumption); to declare that nothing is exclusive, give groups of
-   fewer than two predicates, e.g. ``(frozenset(),)``.
+   ``Specification.exclusive is None`` means the default, the tracking predicates pairwise
+   exclusive (the paper's assumption); ``()`` (``exclusive: []`` in a mission file) declares
+   that nothing is exclusive.
 2. **Automata.**  The co-safe formula's good-prefix DFA ``C`` and, if there is a safe formula, its
    bad-prefix DFA ``S`` (:func:`ltlplan.translate`).
 3. **Product search graph.**  Nodes ``(q, s, position, last letter)``: ``q`` in ``C``, ``s`` in
@@ -414,7 +414,8 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             raise MissionError(f"atom(s) {', '.join(unknown)} of the formula are not predicates of "
                                f"the mission (known: {', '.join(sorted(mission.predicates))})",
                                **_where(mission, key))
-    exclusive = tuple(spec.exclusive) or default_exclusive(mission.predicates)
+    exclusive = (default_exclusive(mission.predicates) if spec.exclusive is None
+                 else tuple(spec.exclusive))
     extra = set()
     for c in spec.constraints:
         extra |= formula_atoms(c) & set(mission.predicates)

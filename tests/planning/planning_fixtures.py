@@ -14,10 +14,11 @@ PAPER_H = [[0.0, 0.5], [-0.5, 0.0]]
 
 
 def make_mission(cosafe, safe=None, *, predicates, trajectories=None, regions=None, x0=(1.0, -1.0),
-                 model="paper", exclusive=(), constraints=(), locations=None, horizon=100.0,
+                 model="paper", exclusive=None, constraints=(), locations=None, horizon=100.0,
                  name="test"):
     spec = Specification(ltlplan.parse(cosafe), None if safe is None else ltlplan.parse(safe),
-                         cosafe, safe, exclusive=tuple(frozenset(g) for g in exclusive),
+                         cosafe, safe, exclusive=(None if exclusive is None
+                                            else tuple(frozenset(g) for g in exclusive)),
                          constraints=tuple(ltlplan.parse(c) for c in constraints))
     return Mission(name, get_model(model), np.array(x0, dtype=float),
                    trajectories=trajectories or {}, regions=regions or {},
