@@ -439,6 +439,7 @@ def _draw_automaton(ax, automaton, visited_edges: list, planned_edges: set, titl
     order: dict[tuple, list[int]] = {}
     for k, e in enumerate(visited_edges):
         order.setdefault(e, []).append(k + 1)
+    extent: list[tuple[float, float]] = []
     for (u, v, data) in G.edges(data=True):
         label = str(data.get("label", data.get("guard", "")))
         taken = (u, v) in order
@@ -447,20 +448,45 @@ def _draw_automaton(ax, automaton, visited_edges: list, planned_edges: set, titl
         lw = 2.4 if taken else (1.6 if planned else 0.9)
         if u == v:
             x, y = pos[u]
-            loop = FancyArrowPatch((x - 0.08, y + 0.08), (x + 0.08, y + 0.08),
-                                   connectionstyle="arc3,rad=-1.6", arrowstyle="-|>",
+            loop = FancyArrowPatch((x - 0.1, y + 0.13), (x + 0.1, y + 0.13),
+                                   connectionstyle="arc3,rad=-1.8", arrowstyle="-|>",
                                    mutation_scale=10, color=color, lw=lw)
             ax.add_patch(loop)
-            ax.text(x, y + 0.33, label, fontsize=7, ha="center", color=color)
+            ax.text(x, y + 0.42, label, fontsize=7, ha="center", color=color)
+            extent.append((x, y + 0.5))
             continue
-        rad = 0.25 if G.has_edge(v, u) else 0.08
+        (x1, y1), (x2, y2) = pos[u], pos[v]
+        dx, dy = x2 - x1, y2 - y1
+        gap = int(round(abs(dx) / 1.3))
+        if gap >= 2:  # skip edges bend away from the nodes in between (else alternate sides)
+            lo_x, hi_x = min(x1, x2), max(x1, x2)
+            mids = [p[1] for p in pos.values() if lo_x + 0.1 < p[0] < hi_x - 0.1]
+            between = [p for p in pos.values() if lo_x + 0.1 < p[0] < hi_x - 0.1]
+            clear = all(abs(py - (y1 + dy * (px - x1) / dx)) > 0.4 for px, py in between)
+            line_y = (y1 + y2) / 2
+            straight = clear and bool(between)
+            if straight:
+                up = False
+            elif mids and abs(np.mean(mids) - line_y) > 1e-9:
+                up = np.mean(mids) < line_y  # nodes below the chord: bend upwards
+            else:
+                up = int(round(x1 / 1.3)) % 2 == 1
+            # apex offset in y is -rad*dx/2: upwards needs rad*dx < 0
+            rad = (0.22 + 0.08 * (gap - 2)) * (-1 if up else 1) * (1 if dx > 0 else -1)
+            if straight:  # the chord passes between the nodes: keep it (nearly) straight
+                rad = 0.02
+        else:
+            rad = 0.25 if G.has_edge(v, u) else 0.08
         arrow = FancyArrowPatch(pos[u], pos[v], connectionstyle=f"arc3,rad={rad}", arrowstyle="-|>",
                                 mutation_scale=12, color=color, lw=lw, shrinkA=14, shrinkB=14)
         ax.add_patch(arrow)
-        mx = (pos[u][0] + pos[v][0]) / 2
-        my = (pos[u][1] + pos[v][1]) / 2 + rad * 0.6 * (1 if pos[v][0] >= pos[u][0] else -1)
+        # apex of the quadratic Bezier curve of arc3 (equal aspect: data ~ display units)
+        mx, my = (x1 + x2) / 2 + 0.5 * rad * dy, (y1 + y2) / 2 - 0.5 * rad * dx
+        if gap >= 2 and abs(rad) < 0.05:  # label a straight skip edge near its start
+            mx, my = x1 + 0.3 * dx, y1 + 0.3 * dy
+        extent.append((mx, my))
         txt = label + (f"  [{','.join(map(str, order[(u, v)]))}]" if taken else "")
-        ax.text(mx, my, txt, fontsize=7, ha="center", color=color,
+        ax.text(mx, my, txt, fontsize=7, ha="center", va="center", color=color,
                 bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
     sinks_rej = {q for q in G.nodes if q not in accepting and _is_sink(automaton, q)}
     for q, (x, y) in pos.items():
@@ -472,10 +498,12 @@ def _draw_automaton(ax, automaton, visited_edges: list, planned_edges: set, titl
     x0, y0 = pos[automaton.initial]
     ax.annotate("", xy=(x0 - 0.12, y0), xytext=(x0 - 0.45, y0),
                 arrowprops=dict(arrowstyle="-|>", color="k"))
-    xs = [p[0] for p in pos.values()]
-    ys = [p[1] for p in pos.values()]
-    ax.set_xlim(min(xs) - 0.6, max(xs) + 0.6)
-    ax.set_ylim(min(ys) - 0.7, max(ys) + 0.8)
+    pts = list(pos.values()) + extent
+    xs = [p[0] for p in pts]
+    ys = [p[1] for p in pts]
+    ax.set_xlim(min(xs) - 0.7, max(xs) + 0.7)
+    ax.set_ylim(min(ys) - 0.5, max(ys) + 0.6)
+    ax.set_aspect("equal", adjustable="box")
     ax.set_axis_off()
     ax.set_title(title, fontsize=9)
 
