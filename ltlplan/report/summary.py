@@ -53,6 +53,25 @@ def _plan_stages(plan) -> Any:
     return [_stage_desc(s) for s in getattr(plan, "stages", ())]
 
 
+def _monitored(result, seg) -> dict[str, Any]:
+    """Whether the stage's avoid predicates stayed false and its inside predicates true, from the
+    letters read during the segment (and the letter it started with)."""
+    stage = seg.stage
+    if stage is None or seg.phase != "stage":
+        return {}
+    before = [s for s in result.steps if s.segment < seg.index]
+    letters = ([(seg.t0, before[-1].letter)] if before else []) + \
+        [(s.t, s.letter) for s in result.steps if s.segment == seg.index]
+    out: dict[str, Any] = {}
+    for name in getattr(stage, "avoid", ()) or ():
+        hit = next((t for t, L in letters if name in L), None)
+        out[str(name)] = {"must": "stay false", "held": hit is None, "first_violated_at": hit}
+    for name in getattr(stage, "inside", ()) or ():
+        miss = next((t for t, L in letters if name not in L), None)
+        out[str(name)] = {"must": "stay true", "held": miss is None, "first_violated_at": miss}
+    return out
+
+
 def report_dict(result) -> dict[str, Any]:
     """The content of ``report.json`` for a :class:`~ltlplan.execute.MissionResult`.
 
@@ -70,6 +89,7 @@ def report_dict(result) -> dict[str, Any]:
         entry = {"segment": seg.index, "phase": seg.phase, **_stage_desc(seg.stage),
                  "t_start": seg.t0, "t_end": seg.t_final, "time_limit": seg.duration_limit,
                  "learning": seg.learning, **dict(seg.stats)}
+        entry["monitored"] = _monitored(result, seg)
         if seg.result is not None:
             entry["stop_reason"] = getattr(seg.result, "stop_reason", None)
             entry["controller_notes"] = list(getattr(seg.result, "notes", ()) or ())

@@ -64,6 +64,10 @@ def test_reference_crossing_avoid_set_is_a_violation(tmp_path):
     assert 0.3 <= v["x"][0] <= 0.6
     assert "obs" in v["letter"]
     assert "obs became true" in rep["verdict"]
+    # the stage's monitored predicates say which one failed, and when
+    mon = rep["stages"][0]["monitored"]
+    assert mon["obs"]["held"] is False and mon["obs"]["first_violated_at"] == pytest.approx(v["t"])
+    assert mon["inbox"]["held"] is True
     # the trace ends at the violation; the run never left the box (barrier) before
     tr = read_trace_csv(out / "trace.csv")
     assert tr["t"][-1] == pytest.approx(v["t"])
