@@ -38,6 +38,19 @@ predicate becoming true is exactly what the automata see as a violation or an un
 A stage that does not reach its edge within ``simulation.stage_time`` (or before the mission's
 ``simulation.total_time`` runs out) times out: the mission stops, not satisfied.
 
+Continuity and hold
+-------------------
+Each stage starts from the state and time where the previous one stopped.  With
+``simulation.warm_start`` the previous stage's learned ``(critic, actor)`` weights are passed as
+``initial_weights`` when the stages' safety sets have the same number of rows (so the critic
+bases have the same size); otherwise the controller initialises itself.  ``simulation.seed``,
+``rtol``, ``atol`` and ``max_step`` are passed to a controller that takes parameters of those
+names, unless the mission's controller parameters set them.  The hold phase deploys the last
+stage's learned policy (``ctrl.run``: no learning, no exploration) on that stage's reference
+and safety set; if the co-safe part was already accepted by the first letter (no stage ran),
+a fresh controller learns during the hold instead.  The hold is not counted against
+``total_time``.
+
 Examples
 --------
 >>> from ltlplan.execute import MissionResult, verdict_line
