@@ -28,16 +28,14 @@ def _one(path: str, controller: str | None, repeat: int, plots: bool) -> dict:
     from ltlplan.execute import run
 
     mission = ltlplan.load_mission(path)
-    overrides = {"controller.name": controller} if controller else None
     if controller and controller != mission.controller.name:
-        overrides = {"controller.name": controller, "controller.params": {}}
-        # a different controller does not take the learner's parameters
+        # a different controller does not take the learner's parameters: its defaults
         import dataclasses
         from types import MappingProxyType
 
         mission = dataclasses.replace(mission, controller=dataclasses.replace(
             mission.controller, name=controller, params=MappingProxyType({})))
-        overrides = None
+    overrides = None
     best_run = best_out = float("inf")
     res = None
     for _ in range(repeat):
