@@ -7,8 +7,11 @@ Usage::
 
 For each mission the learner (the mission's own controller) is timed; ``--peer NAME`` also runs
 the same mission with another registered controller (e.g. the model-based ``barrier-lqr``
-baseline) in the same process, as a reference point.  Times are wall-clock seconds, the best
-of ``--repeat`` runs; the simulated-time, event and step columns are from the last run.
+baseline) in the same process, as a reference point.  Times are wall-clock seconds: ``run`` (plan,
+stages, hold, in-process) and ``outputs`` (report, trace, automata, plus the plots with
+``--plots``) are the best of ``--repeat`` runs; ``cli`` is one cold ``python -m ltlplan MISSION
+--quiet`` in a fresh process (imports and plots included), what a user waits for.  The
+simulated-time, event and step columns are from the last run.
 Nothing here is asserted: this is a benchmark, not a test.
 """
 
@@ -50,6 +53,16 @@ def _one(path: str, controller: str | None, repeat: int, plots: bool) -> dict:
         best_run = min(best_run, t1 - t0)
         best_out = min(best_out, t2 - t1)
     assert res is not None
+    # the user's view: a fresh process, imports included, plots drawn
+    import subprocess
+
+    cli = float("nan")
+    if controller is None:
+        with tempfile.TemporaryDirectory() as d:
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "ltlplan", path, "--out", d, "--quiet"],
+                           check=False, stdout=subprocess.DEVNULL)
+            cli = time.perf_counter() - t0
     stages = [s for s in res.segments if s.phase == "stage"]
     events = sum(s.stats.get("events") or 0 for s in res.segments)
     steps = sum(s.stats.get("solver_steps") or 0 for s in res.segments)
@@ -58,7 +71,7 @@ def _one(path: str, controller: str | None, repeat: int, plots: bool) -> dict:
             "satisfied": res.satisfied, "stages": len(stages), "replans": len(res.replans),
             "sim [s]": sim, "events": events, "steps": steps,
             "ev/step": events / steps if steps else float("nan"),
-            "run [s]": best_run, "outputs [s]": best_out}
+            "run [s]": best_run, "outputs [s]": best_out, "cli [s]": cli}
 
 
 def main(argv=None) -> int:
@@ -77,10 +90,10 @@ def main(argv=None) -> int:
             rows.append([r["mission"], r["controller"], "yes" if r["satisfied"] else "NO",
                          str(r["stages"]), str(r["replans"]), f"{r['sim [s]']:.2f}", str(r["events"]),
                          str(r["steps"]), f"{r['ev/step']:.3f}", f"{r['run [s]']:.2f}",
-                         f"{r['outputs [s]']:.2f}"])
+                         f"{r['outputs [s]']:.2f}", f"{r['cli [s]']:.2f}"])
             print(f"done: {r['mission']} / {r['controller']}", file=sys.stderr)
     header = ["mission", "controller", "satisfied", "stages", "replans", "sim [s]", "events",
-              "steps", "ev/step", "run [s]", "outputs [s]"]
+              "steps", "ev/step", "run [s]", "outputs [s]", "cli [s]"]
     print(format_table(header, rows))
     return 0
 
