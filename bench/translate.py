@@ -16,9 +16,10 @@ Run (from the repository root)::
 
 Every measurement runs in its own subprocess (``--worker``) with a timeout
 (``--timeout``, 60 s by default; 10 s with ``--quick``), so a slow peer cannot
-hang the table.  Times are measured inside the worker around parsing and
-translation only: interpreter start, imports and one-time set-up (parser
-tables, a first translation of ``F(a)``) are excluded, for every tool alike.
+hang the table.  Times are measured inside the worker around the translation
+of an already parsed formula (each tool's own parser), so interpreter start,
+imports, parsing and one-time set-up (parser tables, a first translation of
+``F(a)``) are excluded, for every tool alike.
 The main column is CPU seconds (MONA's included, as a child process), which
 is robust on a shared machine; fast runs (< 0.2 s) are repeated up to 5
 times and the best is kept (as ``timeit`` does).  When a peer times
@@ -214,7 +215,8 @@ def _worker(tool: str, text: str) -> dict:
         from ltlplan.logic.parser import parse
 
         translate(parse("F(a)"))  # warm: lark tables, numpy
-        a, wall, cpu = _measure(lambda: translate(parse(text)))
+        f = parse(text)
+        a, wall, cpu = _measure(lambda: translate(f))
         live = a.num_states - (a.rejecting_sink is not None)
         return {"states": a.num_states, "live": live, "seconds": wall, "cpu": cpu,
                 "mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
@@ -223,7 +225,8 @@ def _worker(tool: str, text: str) -> dict:
 
         parser = LTLfParser()
         parser("F(a)").to_automaton()
-        a, wall, cpu = _measure(lambda: parser(text).to_automaton())
+        f = parser(text)
+        a, wall, cpu = _measure(lambda: f.to_automaton())
         edges = [(s, t) for s, _, t in a.get_transitions()]
         return {"states": len(a.states), "live": _live(a.states, a.accepting_states, edges),
                 "seconds": wall, "cpu": cpu}
@@ -232,7 +235,8 @@ def _worker(tool: str, text: str) -> dict:
 
         parser = LTLfParser()
         parser("F(a)").to_dfa()
-        dot, w, c = _measure(lambda: parser(text).to_dfa())
+        f = parser(text)
+        dot, w, c = _measure(lambda: f.to_dfa())
         w0, c0, w1, c1 = 0.0, 0.0, w, c
         states, accepting, edges = set(), set(), []
         for line in dot.splitlines():
@@ -340,8 +344,8 @@ def main(argv=None) -> int:
     only = {x for x in args.only.split(",") if x}
     tools = [] if args.no_peers else ["flloat", "ltlf2dfa"]
     print(f"# ltlplan.translate vs flloat 0.3.0 and LTLf2DFA 2.0.0; peer timeout {TIMEOUT:.0f} s "
-          f"(wall); cpu s = CPU seconds of parse + translation (MONA's included; interpreter "
-          f"start and imports excluded); wall = our wall-clock seconds; 'states' = our complete "
+          f"(wall); cpu s = CPU seconds of the translation of a parsed formula (MONA's included; "
+          f"interpreter start, imports and parsing excluded); wall = our wall-clock seconds; 'states' = our complete "
           f"minimal DFA (rejecting sink counted); 'live' = states without the rejecting sink; "
           f"'x peer' = peer cpu / our cpu; MB = peak RSS of our worker process")
     print(HEADER)
