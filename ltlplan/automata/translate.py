@@ -6,10 +6,12 @@ The construction, in four steps:
    prefixes, safe for bad prefixes) and put in negation normal form (for bad
    prefixes, the NNF of the negation).  What remains uses only literals,
    ``&``, ``|``, ``X``, ``F``, ``U`` and ``M``.
-2. **Progression with symbolic successors.**  A state is a positive Boolean
+2. **Progression with symbolic successors.**  A state is a Boolean
    combination of *obligations* (literals, ``X g``, ``F g``, ``g U h``,
    ``g M h``, each a BDD variable), stored as a canonical ROBDD, so states are
-   identified up to propositional equivalence.  The successors of a state
+   identified up to propositional equivalence, and also up to the syntactic
+   implications known between obligations (``F(a & F b) -> F b``,
+   ``b -> a U b``; see :class:`_Progression`).  The successors of a state
    come from one BDD: substitute every obligation by its one-step unfolding
    (``F g = g | X F g``, ``g U h = h | (g & X(g U h))``,
    ``g M h = h & (g | X(g M h))``) over the atoms (top of the variable order)
@@ -408,8 +410,6 @@ class _Implications:
                 return True
             if ka == UNTIL and imp(a1, b1) and imp(a2, b2):
                 return True
-            if ka == SREL and imp(a1, b2) and imp(a2, b2):  # hmm: a2 now and (a1 & a2) later
-                return False
         if kb == SREL:
             if imp(a, b1) and imp(a, b2):  # b1 & b2 now
                 return True

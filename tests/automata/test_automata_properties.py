@@ -212,3 +212,42 @@ def test_fixpoint_acceptance_beyond_informative():
     # ``X(p | !p)`` is valid after any first letter and so accepts every one-letter word
     b = translate("X(p | !p) & F q")
     assert b.accepts([{"q"}]) and not b.accepts([set()])
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(sized(safe=False))
+def test_shortcuts_do_not_change_the_minimal_automaton(f):
+    # The minimal DFA (with its canonical numbering) is unique, so the construction's
+    # shortcuts must not change it: states merged by syntactic implications, and the
+    # fingerprint-based initial partition of the minimiser.
+    import importlib
+
+    tr = importlib.import_module("ltlplan.automata.translate")
+    reference = translate(f)
+    saved = (tr._Progression._implication_closure, tr._fingerprint_blocks)
+    try:
+        tr._Progression._implication_closure = lambda self: {}
+        tr._fingerprint_blocks = lambda nodes, roots, acc, m, max_iter=200: [int(a) for a in acc]
+        plain = translate(f)
+    finally:
+        tr._Progression._implication_closure, tr._fingerprint_blocks = saved
+    assert plain == reference
+
+
+def test_fingerprints_on_larger_automata_match_plain_moore():
+    import importlib
+
+    tr = importlib.import_module("ltlplan.automata.translate")
+    texts = ["((((((p1 U p2) U p3) U p4) U p5) U p6) U p7) U p8",
+             "F(p1 & X(p2 & X(p3 & X(p4 & X(p5 & X(p6 & X(p7 & X p8)))))))",
+             "F p1 & F p2 & F p3 & F p4 & F p5 & (p6 U p7) & F(p8 & X p1)"]
+    saved = tr._fingerprint_blocks
+    for text in texts:
+        a = translate(text)
+        assert a.num_states > 64  # the fingerprint path is used
+        try:
+            tr._fingerprint_blocks = lambda nodes, roots, acc, m, max_iter=200: [int(x) for x in acc]
+            b = translate(text)
+        finally:
+            tr._fingerprint_blocks = saved
+        assert a == b
