@@ -243,3 +243,18 @@ def test_letters_must_be_sets_not_strings():
     with pytest.raises(TypeError):
         a.accepts(["p1"])
     assert a.accepts([("p1",)])
+
+
+def test_many_atoms_small_automata():
+    big_and = " & ".join(f"p{i}" for i in range(1, 25))
+    big_or = " | ".join(f"q{i}" for i in range(1, 25))
+    a = translate(f"F({big_and})")
+    assert a.num_states == 2 and len(a.atoms) == 24
+    assert a.accepts([{f"p{i}" for i in range(1, 25)}])
+    assert not a.accepts([{f"p{i}" for i in range(1, 24)}])
+    b = translate(f"({big_or}) U r")
+    assert b.num_states == 3
+    assert b.accepts([{"q17"}, {"q3"}, {"r"}]) and not b.accepts([{"q17"}, set(), {"r"}])
+    assert len(b.to_hoa().splitlines()) < 40  # guards stay small: one cube per literal
+    # the strict-ordering family of the benchmark at 64 atoms
+    assert translate(strict(64)).num_states == 66
