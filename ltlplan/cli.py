@@ -73,6 +73,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     >>> main(["--version"])  # doctest: +SKIP
     ltlplan 0.1.0
     """
+    # ltlplan works on small matrices: BLAS threads only add overhead, and on a busy machine a
+    # 4x4 expm took 14 ms instead of 0.03 ms (3x slower missions).  Only effective before numpy
+    # is first imported; the user's own setting wins.
+    import os
+
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     args_list = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     known = set(parser._subparsers._group_actions[0].choices) if parser._subparsers else set()
