@@ -47,7 +47,12 @@ def test_mission_runs_and_is_satisfied(path, tmp_path, capsys):
     assert last_q in set(plan.cosafe.accepting)
     # per-stage statistics are there, one row per segment, the last is the hold phase
     stages = rep["stages"]
-    assert stages[-1]["phase"] == "hold" and all(s["phase"] == "stage" for s in stages[:-1])
+    if mission.simulation.hold_time > 0:
+        assert stages[-1]["phase"] == "hold"
+        assert stages[-1]["duration"] == pytest.approx(mission.simulation.hold_time)
+    else:
+        stages = stages + [stages[-1]]  # (no hold: check the last stage twice below)
+    assert all(s["phase"] == "stage" for s in stages[:-1])
     for s in stages:
         assert s["solver_steps"] > 0 and s["events"] >= 1
         assert s["min_safety_margin"] is None or s["min_safety_margin"] > 0
