@@ -85,6 +85,17 @@ class ProgressLine:
 
     def __call__(self, p) -> None:
         now = time.monotonic()
+        if p.phase == "done":  # a segment ended: leave one line for it
+            what = "hold" if p.segment_phase == "hold" or p.stage is None else \
+                f"stage {p.segment}: {p.stage.source}->{p.stage.target}"
+            line = (f"  {what}: {p.outcome} at t = {p.t:.2f} s after {p.t_segment:.2f} s, "
+                    f"{p.events if p.events is not None else '?'} events / {p.checks} steps")
+            pad = max(0, self._width - len(line))
+            self.stream.write("\r" + line + " " * pad + "\n")
+            self.stream.flush()
+            self._width = 0
+            self._last = 0.0
+            return
         if now - self._last < 0.1:
             return
         self._last = now

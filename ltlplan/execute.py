@@ -191,7 +191,7 @@ class Progress:
     segment : int
         1-based segment number.
     phase : str
-        ``"stage"``, ``"hold"`` or ``"done"``.
+        ``"stage"``, ``"hold"``, or ``"done"`` (once, when a segment ends).
     stage : Any
         The planned :class:`~ltlplan.planning.planner.Stage` (None in the hold phase).
     t : float
@@ -201,7 +201,14 @@ class Progress:
     duration : float
         Time limit of the segment [s].
     checks : int
-        Monitor calls so far in this segment (solver steps plus events).
+        Monitor calls so far in this segment (one per accepted solver step).
+    events : int or None
+        Events of the segment; known only in the ``"done"`` report at its end (the monitor is
+        not told which steps are events).
+    outcome : str or None
+        The segment's outcome, in the ``"done"`` report.
+    segment_phase : str or None
+        ``"stage"`` or ``"hold"``: what the segment is (also in the ``"done"`` report).
     letter : frozenset of str
         Current letter.
     cosafe_state, safe_state : Any
@@ -218,6 +225,9 @@ class Progress:
     letter: frozenset[str]
     cosafe_state: Any
     safe_state: Any
+    events: int | None = None
+    outcome: str | None = None
+    segment_phase: str | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -657,14 +667,16 @@ class _Runner:
                                    became_false=became_false, guard=guard, message=msg)
 
     # -------------------------------------------------------------- progress
-    def report_progress(self, mon: _Monitor, t: float, phase: str | None = None) -> None:
+    def report_progress(self, mon: _Monitor, t: float, phase: str | None = None, *,
+                        events: int | None = None, outcome: str | None = None) -> None:
         if self.progress is None:
             return
         try:
             self.progress(Progress(segment=mon.segment, phase=phase or mon.phase, stage=mon.stage,
                                    t=t, t_segment=t - mon.t0, duration=mon.duration,
                                    checks=mon.checks, letter=self.letter or frozenset(),
-                                   cosafe_state=self.q, safe_state=self.qs))
+                                   cosafe_state=self.q, safe_state=self.qs, events=events,
+                                   outcome=outcome, segment_phase=mon.phase))
         except Exception:  # noqa: BLE001 - a broken progress display must not end the mission
             self.progress = None
 
@@ -737,6 +749,8 @@ class _Runner:
             outcome = "held" if phase == "hold" else "timeout"
         seg = self._finish_segment(index, phase, stage, t0, duration, mon, result, outcome, learning)
         self._current = None
+        self.report_progress(mon, seg.t_final, "done", events=seg.stats.get("events"),
+                             outcome=outcome)
         return seg
 
     def _finish_segment(self, index, phase, stage, t0, duration, mon, result, outcome, learning):

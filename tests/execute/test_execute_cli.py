@@ -95,6 +95,11 @@ def test_progress_line_and_overrides():
     assert text.startswith("\r") and "stage 1: 0->1 (p1)" in text and "steps     42" in text
     line.clear()
     assert buf.getvalue().endswith("\r")
+    line(ex.Progress(segment=1, phase="done", stage=stage, t=2.0, t_segment=2.0, duration=60,
+                     checks=50, letter=frozenset(), cosafe_state=1, safe_state=0, events=7,
+                     outcome="reached", segment_phase="stage"))
+    assert buf.getvalue().endswith("stage 1: 0->1: reached at t = 2.00 s after 2.00 s, "
+                                   "7 events / 50 steps\n")
     assert parse_override("simulation.stage_time=5") == ("simulation.stage_time", 5)
     assert parse_override("controller.params.input_bound=null") == ("controller.params.input_bound", None)
 

@@ -21,8 +21,13 @@ def order_p1_then_p2(q):
 def test_two_stages_satisfied(fake_env, tmp_path):
     m = make_mission([(1.0, 0.0), (1.0, 1.0)])
     fake_env.use(m, dfa_visit_both(), None, order_p1_then_p2)
-    res = run(m, out_dir=tmp_path)
+    seen = []
+    res = run(m, out_dir=tmp_path, progress=seen.append)
     assert res.satisfied and res.complete and res.exit_code == 0
+    done = [p for p in seen if p.phase == "done"]
+    assert [p.segment_phase for p in done] == ["stage", "stage", "hold"]
+    assert [p.events for p in done] == [s.stats["events"] for s in res.segments]
+    assert all(p.phase in ("stage", "hold", "done") for p in seen)
     assert [s.phase for s in res.segments] == ["stage", "stage", "hold"]
     assert [s.outcome for s in res.segments] == ["reached", "accepted", "held"]
     kinds = [s.kind for s in res.steps]
