@@ -74,8 +74,11 @@ def _is_operator_word(name: str) -> bool:
 class Automaton:
     """A complete deterministic automaton of good or bad prefixes (immutable).
 
-    Build one with :func:`ltlplan.translate`; do not call the constructor
-    yourself.
+    Build one with :func:`ltlplan.translate` (or :meth:`from_json`); do not
+    call the constructor yourself.  States are the integers ``0 .. n-1``,
+    ``0`` is initial, the others in breadth-first order (deterministic; see the
+    module's Conventions); the automaton is complete and the rejecting sink,
+    when there is one, is counted in :attr:`num_states`.
 
     Attributes
     ----------
