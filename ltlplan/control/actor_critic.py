@@ -850,7 +850,11 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         rec_ec.append(aux["ec"])
 
     record(t, y)
+    if not np.all(np.isfinite(fcur)):
+        diverged("the vector field is not finite at the initial state", t, y)
     h = stepper.initial_step(t, y, fcur)
+    if not (np.isfinite(h) and h > 0):
+        diverged("no valid initial step (the vector field is not finite near the initial state)", t, y)
     n_steps = 0
     n_dwell = 0
     stop = "duration"
@@ -875,8 +879,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             h = min(h, t_lim - t)
             ok, tn, yn, fn, h_next = stepper.step(t, y, fcur, h)
             if not ok:
-                if h_next < 1e-12 * max(1.0, abs(t)):
-                    if float(np.max(np.abs(y[i_s]))) >= 10.0:
+                if not h_next >= 1e-12 * max(1.0, abs(t)):  # also catches NaN
+                    if not ident and float(np.max(np.abs(y[i_s]))) >= 10.0:
                         # finite-time blow-up of s: the plant is driven into a face
                         stop = "wall"
                         notes.append(f"stopped at t = {t:.6g}: the state is driven into a face of the "
@@ -892,7 +896,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 diverged(f"critic weights exceed {th_big:g}", t, y)
             is_event = False
             hit_wall = False
-            if wall(yn) >= 0.0:
+            if not ident and wall(yn) >= 0.0:
                 tw = brentq(lambda tt: wall(stepper.dense(tt)), t, tn, xtol=1e-12) if wall(y) < 0 else t
                 tn, yn = tw, stepper.dense(tw) if tw > t else y
                 hit_wall = True
