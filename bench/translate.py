@@ -23,7 +23,8 @@ imports, parsing and one-time set-up (parser tables, a first translation of
 The main column is CPU seconds (MONA's included, as a child process), which
 is robust on a shared machine; fast runs (< 0.2 s) are repeated up to 5
 times and the best is kept (as ``timeit`` does).  When a peer times
-out on a family, its larger ``n`` are skipped.  ``MB`` is the peak resident
+out on a family, its larger ``n`` are skipped.  LTLf2DFA gives MONA at most 30 s
+and then fails with a TypeError; that is reported as a time-out too.  ``MB`` is the peak resident
 memory of our worker process (``ru_maxrss``: interpreter and numpy included).
 
 State counts.  ``ours`` is the size of our minimal *complete* good-prefix DFA,
@@ -263,6 +264,9 @@ def run_worker(tool: str, text: str, timeout: float) -> dict:
         return {"error": "timeout"}
     if out.returncode != 0:
         last = (out.stderr.strip().splitlines() or ["?"])[-1]
+        if "argument of type 'bool' is not iterable" in last:
+            # LTLf2DFA gives MONA 30 s (communicate(timeout=30)) and then fails like this
+            return {"error": "timeout"}
         return {"error": last[:60]}
     return json.loads(out.stdout.strip().splitlines()[-1])
 
