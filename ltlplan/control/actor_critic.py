@@ -64,7 +64,6 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 import scipy.linalg
-from scipy.optimize import brentq
 
 from ..errors import ControllerDivergedError, ControllerError
 from .barrier import TransformedDynamics
@@ -102,7 +101,7 @@ class Exploration:
     """
 
     amplitude: float = 1.0
-    frequencies: tuple[float, ...] = (1.0, 2.3, 3.7, 5.3, 7.9, 11.3)
+    frequencies: tuple[float, ...] = (0.7, 1.3, 2.3, 3.1, 4.3, 5.9)
     until: float = math.inf
     seed: int = 0
 
@@ -291,13 +290,13 @@ class BarrierActorCritic(ParamsMixin):
     """
 
     def __init__(self, *, Q: Any = 1.0, input_bound: float | None = 3.0, discount: float = 0.1,
-                 gamma1: float = 1.0, beta: float = 0.6, lipschitz: float | str = "auto",
+                 gamma1: float = 1.0, beta: float = 0.3, lipschitz: float | str = "auto",
                  critic_rate: float = 100.0, actor_rate: float = 0.5,
                  basis: str | Basis = "quadratic", actor_basis: str | Basis = "critic",
                  init: str = "lqr", exploration: Any = Exploration(amplitude=1.0, until=50.0),
                  sampling: str = "event", period: float = 0.05, trigger_floor: float = 1e-7,
-                 min_dwell: float = 1e-3, rtol: float = 1e-6, atol: float = 1e-8,
-                 max_step: float = 0.1, s_max: float = 30.0, seed: int = 0) -> None:
+                 min_dwell: float = 1e-3, rtol: float = 1e-5, atol: float = 1e-8,
+                 max_step: float = 0.2, s_max: float = 30.0, seed: int = 0) -> None:
         self.Q = Q
         self.input_bound = input_bound
         self.discount = discount
@@ -656,6 +655,30 @@ class _Setup:
 
 
 # ---------------------------------------------------------------------- the simulation loop
+def _root(fun, a: float, b: float, fa: float, fb: float, xtol: float) -> float:
+    """Illinois (modified regula falsi) root of ``fun`` on ``[a, b]`` with ``fa < 0 < fb``;
+    returns the left end of the final bracket's right point so that ``fun(root) >= 0``."""
+    side = 0
+    for _ in range(60):
+        if b - a <= xtol:
+            break
+        c = b - fb * (b - a) / (fb - fa)
+        if not a < c < b:
+            c = 0.5 * (a + b)
+        fc = fun(c)
+        if fc >= 0.0:
+            b, fb = c, fc
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        else:
+            a, fa = c, fc
+            if side == -1:
+                fb *= 0.5
+            side = -1
+    return b
+
+
 def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.ndarray,
               th_u0: np.ndarray, *, learning: bool, explore, explore_off: float | None,
               monitor: Monitor | None) -> LearningResult:
@@ -690,15 +713,27 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     held = {"X": None, "v": zero_m, "u": zero_m, "R": 0.0, "th_u": th_u0.astype(float).copy()}
     aux = {"u": zero_m, "u_hat": zero_m, "ec": 0.0}
 
+    R_scale = 0.0 if lam is None else 2.0 * gamma1 * lam * lam
+    _tanh, _log1p, _exp = math.tanh, math.log1p, math.exp
+
     def sat(v):
-        return v if lam is None else lam * np.tanh(v / lam)
+        if lam is None:
+            return v
+        if m == 1:
+            return np.array([lam * _tanh(float(v[0]) / lam)])
+        return lam * np.tanh(v / lam)
 
     def Rcost(v):
         if lam is None:
             return gamma1 * float(v @ v)
+        if m == 1:
+            a = abs(float(v[0])) / lam
+            # a tanh a - log cosh a, with log cosh a = a + log1p(e^{-2a}) - log 2
+            return R_scale * (a * _tanh(a) - a - _log1p(_exp(-2.0 * a)) + 0.6931471805599453)
         a = v / lam
-        return 2.0 * gamma1 * lam * lam * float(np.sum(a * np.tanh(a) - np.logaddexp(a, -a))
-                                                 + m * 0.6931471805599453)
+        return R_scale * float((a * np.tanh(a) - np.logaddexp(a, -a)).sum() + m * 0.6931471805599453)
+
+    Q_diag = np.diag(Qm).copy() if np.count_nonzero(Qm - np.diag(np.diag(Qm))) == 0 else None
 
     eyeA = (not ident) and k == n and np.array_equal(A, np.eye(n))
 
@@ -759,7 +794,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         else:
             u, R_app = u_hat, R_hat
         sdot = F + G @ u
-        eQe = float(e @ Qm @ e)
+        eQe = float(Q_diag @ (e * e)) if Q_diag is not None else float(e @ Qm @ e)
         out = np.empty_like(y)
         out[i_s] = sdot
         out[i_z] = hz
@@ -897,7 +932,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             is_event = False
             hit_wall = False
             if not ident and wall(yn) >= 0.0:
-                tw = brentq(lambda tt: wall(stepper.dense(tt)), t, tn, xtol=1e-12) if wall(y) < 0 else t
+                w0 = wall(y)
+                tw = _root(lambda tt: wall(stepper.dense(tt)), t, tn, w0, wall(yn), 1e-12) if w0 < 0 else t
                 tn, yn = tw, stepper.dense(tw) if tw > t else y
                 hit_wall = True
             elif sampling == "event":
@@ -913,8 +949,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                             if a > t + tol_t:
                                 n_dwell += 1
                         else:
-                            te = brentq(lambda tt: trig(stepper.dense(tt)), a, tn,
-                                        xtol=1e-10 * max(1.0, abs(tn)), rtol=1e-12)
+                            te = _root(lambda tt: trig(stepper.dense(tt)), a, tn, ga, g_end,
+                                       1e-8 * max(1.0, abs(tn)))
                         if te < tn:
                             tn, yn = te, stepper.dense(te)
                         is_event = True
