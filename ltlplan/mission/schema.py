@@ -106,9 +106,11 @@ class Seq:
 
 @dataclass(frozen=True)
 class MapOf:
-    """A mapping from names (identifiers) to ``value``."""
+    """A mapping from names to ``value``; keys match ``key_pattern`` (default: identifiers)."""
 
     value: Any
+    key_pattern: str | None = None
+    key_problem: str | None = None
     label = "a mapping"
 
 
@@ -293,7 +295,10 @@ MISSION = Record({
     "initial_state": Field(VECTOR_OR_BY_NAME, required=True, doc="x(0): n values or state name -> value."),
     "trajectories": Field(MapOf(TRAJECTORY), default={}, doc="Named reference trajectories."),
     "regions": Field(MapOf(REGION), default={}, doc="Named polytopes."),
-    "predicates": Field(MapOf(PREDICATE), required=True, doc="Named atomic predicates."),
+    "predicates": Field(MapOf(PREDICATE, key_pattern=r"^(?!(true|false|xor)$)[a-z][A-Za-z0-9_]*$",
+                              key_problem="cannot be a predicate name: formula atoms start with a lower-case "
+                                          "letter and are not true, false or xor"),
+                        required=True, doc="Named atomic predicates."),
     "specification": Field(SPECIFICATION, required=True, doc="The temporal-logic mission."),
     "controller": Field(CONTROLLER, default={}, doc="Which controller and its parameters."),
     "simulation": Field(SIMULATION, default={}, doc="Time limits and solver settings."),
@@ -392,9 +397,9 @@ def check(value: Any, spec: Any, key: str, number: Callable[[str, str], float]) 
 
         out = {}
         for k, v in value.items():
-            if not re.match(_IDENT, k):
-                raise SchemaViolation(f"`{k}` is not a valid name (letters, digits and _, not starting "
-                                      "with a digit)", child_path(key, k), at_key=True)
+            if not re.match(spec.key_pattern or _IDENT, k):
+                problem = spec.key_problem or "is not a valid name (letters, digits and _, not starting with a digit)"
+                raise SchemaViolation(f"`{k}` {problem}", child_path(key, k), at_key=True)
             out[k] = check(v, spec.value, child_path(key, k), number)
         return out
     if isinstance(spec, Either):
@@ -524,7 +529,8 @@ def _json(spec: Any, doc: str = "") -> dict:
         if spec.max_items is not None:
             s["maxItems"] = spec.max_items
     elif isinstance(spec, MapOf):
-        s = {"type": "object", "propertyNames": {"pattern": _IDENT}, "additionalProperties": _json(spec.value)}
+        s = {"type": "object", "propertyNames": {"pattern": spec.key_pattern or _IDENT},
+             "additionalProperties": _json(spec.value)}
     elif isinstance(spec, Either):
         s = {"oneOf": [_json(o) for o in spec.options]}
     elif isinstance(spec, Record):

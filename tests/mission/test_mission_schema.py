@@ -132,3 +132,15 @@ def test_validator_can_fail():
     first = next(iter(bad["predicates"]))
     bad["predicates"][first] = {"track": "z1", "epsilon": -1}
     assert validate(bad, schema)
+
+
+def test_schema_predicate_names_match_the_loader():
+    schema = S.load_packaged_schema()
+    data = yaml.safe_load(MISSIONS[0].read_text())
+    for bad in ("P3", "xor", "true", "3p"):
+        d = json.loads(json.dumps(data))
+        d["predicates"][bad] = {"inside": "box30"}
+        assert validate(d, schema), bad
+    d = json.loads(json.dumps(data))
+    d["predicates"]["xor_gate"] = {"inside": "box30"}
+    assert validate(d, schema) == []
