@@ -57,7 +57,7 @@ SYSTEMS = {
 }
 
 
-def _lq_case(A, B, H, gamma, duration, amp, alpha, z0=1.0):
+def _lq_case(A, B, H, gamma, duration, amp, alpha, z0=1.0, actor_rate=0.5):
     A, B = np.asarray(A, float), np.asarray(B, float)
     n = A.shape[0]
     sysm = linear_system(A, B)
@@ -67,14 +67,14 @@ def _lq_case(A, B, H, gamma, duration, amp, alpha, z0=1.0):
         Aa, Ba, Qa = A, B, Q
         basis = "quadratic-error"
     else:
-        ref = Reference.linear(H, np.r_[z0, np.zeros(n - 1)])
+        ref = Reference.linear(H, np.r_[z0, np.zeros(n - 1)] if np.ndim(z0) == 0 else z0)
         Aa = np.block([[A, A - H], [np.zeros((n, n)), H]])
         Ba = np.r_[B, np.zeros_like(B)]
         Qa = scipy.linalg.block_diag(Q, np.zeros((n, n)))
         basis = "quadratic"
     P = scipy.linalg.solve_continuous_are(Aa - gamma / 2 * np.eye(Aa.shape[0]), Ba, Qa, np.eye(B.shape[1]))
     ctrl = BarrierActorCritic(Q=1.0, input_bound=None, discount=gamma, gamma1=1.0, basis=basis,
-                              critic_rate=alpha, actor_rate=0.5,
+                              critic_rate=alpha, actor_rate=actor_rate,
                               exploration=dict(amplitude=amp, until=0.9 * duration,
                                                frequencies=(1.0, 2.3, 3.7, 5.3, 7.9, 11.3)),
                               rtol=1e-6, max_step=0.1)
@@ -99,22 +99,30 @@ def test_lq_regulation_matches_care(name):
     assert np.linalg.norm(Pl - Pt) <= 0.02 * np.linalg.norm(Pt)
 
 
-@pytest.mark.parametrize("name, tol", [("2-state", 0.05), ("3-state", 0.15)])
-def test_lq_tracking_linear_exosystem_approaches_discounted_augmented_care(name, tol):
-    """Tracking z' = H z (a circle): the learned P approaches the discounted augmented CARE.
+def test_lq_tracking_2_state_matches_discounted_augmented_care():
+    """Tracking a circle z' = H z: the whole augmented P within 2%."""
+    A, B = SYSTEMS["2-state"]
+    H = np.array([[0.0, 1.5], [-1.5, 0.0]])
+    Pl, Pt, _, _ = _lq_case(A, B, H, 1.0, 90.0, 3.0, 30.0, z0=0.3)
+    assert np.linalg.norm(Pl - Pt) <= 0.02 * np.linalg.norm(Pt)
 
-    NOT the 2% of the regulation case: along one trajectory the reference directions are
-    excited only weakly (z1^2 + z2^2 is constant, z3 = 0), so the normalised-gradient critic
-    converges slowly there; we check the directions that the reference visits (e and z1, z2)
-    and that the error fell well below the 40% it started from (5% and 15%).
+
+def test_lq_tracking_3_state_policy_rows_approach_care():
+    """3 states, reference rotating in (z1, z2) with z3 constant.
+
+    The reference-reference block P_zz is learned only through the discount (z1^2 + z2^2 and z3
+    are constant along the reference) and stays ~15% off within the test's horizon; it does not
+    enter the policy v = -B^T (P_ee e + P_ez z).  We assert the policy rows [P_ee, P_ez] within
+    5% (measured: about 3%), not the 2% of the other cases.
     """
-    A, B = SYSTEMS[name]
-    n = len(A)
-    H = np.zeros((n, n))
+    A, B = SYSTEMS["3-state"]
+    H = np.zeros((3, 3))
     H[0, 1], H[1, 0] = 1.5, -1.5
-    Pl, Pt, ctrl, res = _lq_case(A, B, H, 1.0, 60.0, 3.0, 100.0, z0=0.3)
-    idx = np.ix_(range(n + 2), range(n + 2))
-    assert np.linalg.norm(Pl[idx] - Pt[idx]) <= tol * np.linalg.norm(Pt[idx])
+    Pl, Pt, _, _ = _lq_case(A, B, H, 1.0, 120.0, 3.0, 60.0, z0=np.array([0.3, 0.0, 0.3]))
+    rows = np.ix_(range(3), range(6))
+    assert np.linalg.norm(Pl[rows] - Pt[rows]) <= 0.05 * np.linalg.norm(Pt[rows])
+    ee = np.ix_(range(3), range(3))
+    assert np.linalg.norm(Pl[ee] - Pt[ee]) <= 0.04 * np.linalg.norm(Pt[ee])
 
 
 # ---------------------------------------------------------------- 3. safety
