@@ -74,3 +74,57 @@ def test_register_and_signature_style():
                 pass
     finally:
         _REGISTRY.pop("test-dummy", None)
+
+
+def test_third_party_controller_via_entry_point(monkeypatch):
+    from importlib import metadata
+
+    from ltlplan.control import base
+
+    ep = metadata.EntryPoint(name="third-party-pid", value="collections:OrderedDict",
+                             group=base.ENTRY_POINT_GROUP)
+    broken = metadata.EntryPoint(name="broken-one", value="no_such_module_xyz:Thing",
+                                 group=base.ENTRY_POINT_GROUP)
+
+    def fake(group=None):
+        assert group == base.ENTRY_POINT_GROUP
+        return [ep, broken]
+
+    monkeypatch.setattr(base.metadata, "entry_points", fake)
+    try:
+        assert "third-party-pid" in control.available()
+        import collections
+        assert control.get("third-party-pid") is collections.OrderedDict
+        with pytest.raises(ControllerError, match="'broken-one' .* failed to load"):
+            control.get("broken-one")
+    finally:
+        _REGISTRY.pop("third-party-pid", None)
+
+
+def test_builtin_controllers_follow_the_protocol():
+    for name in ("barrier-actor-critic", "barrier-lqr"):
+        cls = control.get(name)
+        obj = cls()
+        assert isinstance(obj, control.Controller)
+        assert all(p.kind is inspect.Parameter.KEYWORD_ONLY for p in inspect.signature(cls).parameters.values())
+
+
+def test_learning_result_shapes():
+    prob = _problem(box=30.0)
+    ctrl = control.get("barrier-actor-critic")(Q=800.0)
+    res = ctrl.learn(prob, np.array([1.0, -1.0]), 2.0)
+    T = res.t.size
+    assert res.x.shape == (T, 2) and res.z.shape == (T, 2) and res.u.shape == (T, 1)
+    assert res.u_hat.shape == (T, 1) and res.tracking_error.shape == (T,)
+    assert res.critic_history.shape == (T, len(res.basis_labels)) and res.critic_error.shape == (T,)
+    assert res.actor_history.shape == (T, res.actor_weights.size)
+    assert res.event_times[0] == 0.0 and res.n_events == res.event_times.size
+    assert np.all(np.diff(res.t) > 0) and res.t_final == res.t[-1] == 2.0
+    np.testing.assert_array_equal(res.x_final, res.x[-1])
+    np.testing.assert_allclose(res.tracking_error, np.linalg.norm(res.x - res.z, axis=1))
+    np.testing.assert_allclose(res.z, prob.reference.sample(res.t), atol=1e-6)
+    assert res.controller == "barrier-actor-critic" and res.stop_reason == "duration"
+    assert res.weights[0] is res.critic_weights
+    import dataclasses
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.cost = 0.0
