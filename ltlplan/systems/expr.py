@@ -6,7 +6,10 @@ name against the declared state names and constants, and compiles the tree once 
 closures over numpy operations.  Nothing is ever passed to ``eval``, ``exec`` or ``compile``: the
 only things an expression can do are the arithmetic operators ``+ - * / **`` (``**`` binds tighter
 than unary minus, as in Python: ``-x**2 = -(x**2)``), parentheses, the functions in
-:data:`FUNCTIONS` and the constants ``pi`` and ``e``.
+:data:`FUNCTIONS` and the constants ``pi`` and ``e``.  Two closure trees are built: one over numpy
+arrays (a batch ``(N, n)``) and one over Python floats (a single state ``(n,)``, a few times
+faster); where the float version hits a domain error it falls back to numpy, so both give the
+same NaN or inf.
 
 Jacobians come from the expression tree: :meth:`CompiledArray.jacobian` differentiates each entry
 symbolically (:func:`diff`) and compiles the result, so ``ControlAffine`` gets exact ``jac_f`` and
@@ -797,6 +800,74 @@ def _compile(node: Expr) -> Callable:
     return lambda x: impl(*[f(x) for f in fs])
 
 
+def _smin(a, b):
+    return a if (a <= b or a != a) else b          # like np.minimum: NaN propagates
+
+
+def _smax(a, b):
+    return a if (a >= b or a != a) else b
+
+
+def _ssign(a):
+    return a if a != a else float((a > 0) - (a < 0))
+
+
+#: scalar (Python float) versions; a domain error raises and the caller falls back to numpy
+_SCALAR: dict[str, Callable] = {
+    "sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin, "acos": math.acos,
+    "atan": math.atan, "atan2": math.atan2, "sinh": math.sinh, "cosh": math.cosh, "tanh": math.tanh,
+    "exp": math.exp, "log": math.log, "log10": math.log10, "sqrt": math.sqrt, "abs": abs,
+    "sign": _ssign, "min": _smin, "max": _smax, "clip": lambda x, lo, hi: _smin(_smax(x, lo), hi),
+    "pow": math.pow, "ifle": lambda a, b, t, f: t if a <= b else f,
+}
+
+
+def _compile_scalar(node: Expr) -> Callable:
+    """Like :func:`_compile`, on a list of Python floats (one state): a few times faster.
+
+    Raises ValueError / OverflowError / ZeroDivisionError where numpy would give NaN or inf.
+    """
+    if isinstance(node, Num):
+        v = node.value
+        return lambda x: v
+    if isinstance(node, Var):
+        i = node.index
+        return lambda x: x[i]
+    op = node.op
+    fs = [_compile_scalar(a) for a in node.args]
+    if op == "add":
+        if len(fs) == 2:
+            a, b = fs
+            return lambda x: a(x) + b(x)
+        return lambda x: sum(f(x) for f in fs)
+    if op == "mul":
+        if len(fs) == 2:
+            a, b = fs
+            return lambda x: a(x) * b(x)
+        return lambda x: math.prod(f(x) for f in fs)
+    if op == "neg":
+        (a,) = fs
+        return lambda x: -a(x)
+    if op == "div":
+        a, b = fs
+        return lambda x: a(x) / b(x)
+    if op == "pow" and isinstance(node.args[1], Num) and node.args[1].value == 2.0:
+        a = fs[0]
+
+        def _sq(x, a=a):
+            v = a(x)
+            return v * v
+        return _sq
+    impl = _SCALAR[op]
+    if len(fs) == 1:
+        (a,) = fs
+        return lambda x: impl(a(x))
+    if len(fs) == 2:
+        a, b = fs
+        return lambda x: impl(a(x), b(x))
+    return lambda x: impl(*[f(x) for f in fs])
+
+
 class CompiledArray:
     """An array of compiled expressions: ``x (..., n) -> (..., *shape)``.
 
@@ -813,7 +884,7 @@ class CompiledArray:
         The entries, flattened in C order.
     """
 
-    __slots__ = ("shape", "names", "exprs", "_fns", "_jac")
+    __slots__ = ("shape", "names", "exprs", "_fns", "_sfns", "_jac")
 
     def __init__(self, exprs: Sequence[Expr], shape: tuple[int, ...], names: Sequence[str]) -> None:
         self.exprs = tuple(exprs)
@@ -822,6 +893,7 @@ class CompiledArray:
         if int(np.prod(self.shape)) != len(self.exprs):
             raise ValueError(f"{len(self.exprs)} expressions do not fill shape {self.shape}")
         self._fns = [_compile(e) for e in self.exprs]
+        self._sfns = [_compile_scalar(e) for e in self.exprs]
         self._jac = None
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
@@ -829,6 +901,12 @@ class CompiledArray:
         if x.ndim == 0 or x.shape[-1] != len(self.names):
             raise ValueError(f"expected a state of length {len(self.names)} (or a batch (N, {len(self.names)})), "
                              f"got shape {x.shape}")
+        if x.ndim == 1:  # one state: Python floats are several times faster than numpy scalars
+            xs = x.tolist()
+            try:
+                return np.array([fn(xs) for fn in self._sfns], dtype=float).reshape(self.shape)
+            except (ValueError, OverflowError, ZeroDivisionError):
+                pass  # a NaN or inf result: let numpy produce it (with its usual warning)
         lead = x.shape[:-1]
         out = np.empty(lead + (len(self._fns),))
         for j, fn in enumerate(self._fns):

@@ -228,3 +228,23 @@ def test_long_chains_are_linear_and_long_errors_are_windowed():
         E.parse_expression("x1+" * 3000 + "y", NAMES)
     assert info.value.column == 9001 and info.value.offset == 9000
     assert "(column 9001)" in str(info.value) and len(str(info.value)) < 400
+
+
+@pytest.mark.parametrize("text", ALL_FUNCTIONS)
+def test_single_state_path_equals_batch_path(text):
+    f = E.compile_vector([text, "x1 + x2 + 1", "x1 * x2 * 2"], NAMES)
+    X = np.random.default_rng(3).uniform(-1.5, 1.5, size=(25, 2))
+    with np.errstate(all="ignore"):
+        single = np.stack([f(x) for x in X])
+        np.testing.assert_allclose(single, f(X), rtol=1e-14, atol=1e-15, equal_nan=True)
+
+
+def test_single_state_domain_errors_give_numpy_values():
+    f = E.compile_vector(["sqrt(x1)", "log(x2)", "exp(1000*x2 + 1000)", "x1/x2", "x1**0.5",
+                          "sign(x1)", "min(x1, x2)", "max(x2, x1)"], NAMES)
+    with np.errstate(all="ignore"):
+        for p in ([-1.0, 0.0], [np.nan, 1.0], [2.0, np.nan]):
+            x = np.array(p)
+            np.testing.assert_array_equal(f(x), f(x[None, :])[0])
+    with np.errstate(all="ignore"):
+        np.testing.assert_array_equal(f(np.array([-1.0, 0.0]))[:4], [np.nan, -np.inf, np.exp(1000.0), -np.inf])
