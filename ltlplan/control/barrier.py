@@ -39,7 +39,6 @@ True
 
 from __future__ import annotations
 
-from typing import Sequence
 
 import numpy as np
 
