@@ -69,7 +69,7 @@ class TrackingProblem:
     Construction checks only the dimensions; :meth:`validate` (called by every
     controller's ``learn``/``run``) also checks that ``x0`` is strictly inside the
     safe set and that the reference stays strictly inside it over the horizon
-    (on a grid of at least 2001 points, and at least 20 per unit of time), naming
+    (on a grid of at least 2001 points, 20 per unit of time, at most 200001), naming
     the time and the violated row.
 
     Examples
@@ -131,7 +131,7 @@ class TrackingProblem:
             i, _, d = bad
             raise ControllerError(f"initial state x0 = {x0.tolist()} is not strictly inside the safe set: "
                                   f"{self._row_label(i)} violated by {-d:.3g}")
-        npts = int(max(2001, 20 * duration + 1))
+        npts = int(min(max(2001, 20 * duration + 1), 200001))
         ts = np.linspace(t0, t0 + duration, npts)
         z = self.reference.sample(ts)
         if not np.all(np.isfinite(z)):
