@@ -810,19 +810,18 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         out[i_s] = sdot
         out[i_z] = hz
         th = y[i_th]
+        Xd = np.concatenate((F + G @ u_hat - zsd, zsd))
+        if quad:
+            XI, XJ = X[BI], X[BJ]
+            om = XI * Xd[BJ] + XJ * Xd[BI] - gamma * (XI * XJ)
+        else:
+            om = basis.omega(X, Xd, gamma)
+        ec = float(th @ om) + eQe + R_hat
         if alpha > 0.0:
-            Xd = np.concatenate((F + G @ u_hat - zsd, zsd))
-            if quad:
-                XI, XJ = X[BI], X[BJ]
-                om = XI * Xd[BJ] + XJ * Xd[BI] - gamma * (XI * XJ)
-            else:
-                om = basis.omega(X, Xd, gamma)
-            ec = float(th @ om) + eQe + R_hat
             nrm = float(om @ om) + 1.0
             out[i_th] = (-alpha * ec / (nrm * nrm)) * om
         else:
             out[i_th] = 0.0
-            ec = np.nan
         out[i_J] = eQe + R_app
         aux["u"], aux["u_hat"], aux["ec"] = u, u_hat, ec
         return out

@@ -260,3 +260,16 @@ def test_lqr_baseline_periodic_and_saturated():
     assert res.max_abs_u <= 1.5 and res.max_abs_u > 1.4  # saturated at the start
     assert res.tracking_error[-1] < 0.6
     np.testing.assert_array_equal(res.critic_history[0], res.critic_history[-1])
+
+
+def test_critic_residual_uses_the_actor_output_not_the_noisy_input():
+    """With the exact V* and u*, the Bellman residual is zero along a trajectory driven by a
+    strong probing signal: the residual is evaluated at u_hat (controller-math.md, section 5)."""
+    prob = TrackingProblem(get_model("paper"), Reference.constant([0.0, 0.0]))
+    ctrl = BarrierActorCritic(Q=1.0, input_bound=None, discount=0.0, basis="quadratic-error",
+                              critic_rate=0.0, actor_rate=0.0, exploration=dict(amplitude=5.0))
+    exact = np.array([0.5, 0.0, 1.0])
+    res = ctrl.learn(prob, np.array([0.5, -0.5]), 5.0, initial_weights=(exact, exact))
+    assert np.abs(res.u - res.u_hat).max() > 1.0  # the noise is really applied
+    assert np.abs(res.critic_error).max() < 1e-9
+    np.testing.assert_allclose(res.u_hat[:, 0], -(np.cos(2 * res.x[:, 0]) + 2) * res.x[:, 1], atol=1e-12)
