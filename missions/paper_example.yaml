@@ -27,10 +27,13 @@ trajectories:
     type: linear
     H: [[0, 0.5], [-0.5, 0]]
     z0: [0, 0.5]
-  z2:                               # OURS: the paper omits the second target. A fixed point with
+  z2:                               # OURS: the paper omits the second target.  A fixed point on
     type: constant                  # x1 = x2 (the only points the plant can hold: x1' = -x1 + x2
-    point: [-1.5, -1.5]             # is not actuated), 1.6 away from the circle, so that the
-                                    # eps-balls of p1 and p2 never meet (they are exclusive)
+    point: [-1.0985, -1.0985]       # is not actuated) where (cos 2a + 2)^2 = 2, so holding it
+                                    # needs u = 0 and the learned tracker settles well inside eps
+                                    # (at (-1.5, -1.5) the steady error is about eps itself).
+                                    # Its eps-ball comes within 1.06 of the circle's centre-line;
+                                    # p1 and p2 are declared exclusive (the paper's assumption).
 
 regions:
   box30:                            # A = I, r = 0, c = -30, C = 30
@@ -53,8 +56,16 @@ controller:
   name: barrier-actor-critic
   params:
     Q: 800                          # the paper: Q = 800 I
-    # everything else: the controller's defaults (input_bound = lambda, discount = gamma,
-    # gamma1, beta, learning rates...), OURS until the controller team reports tuned values
+    # OURS (the paper leaves them open; these are also the controller's defaults):
+    input_bound: 3                  # lambda: |u| < 3 always
+    discount: 0.1                   # gamma > 0: needed to track a non-vanishing reference
+    gamma1: 1                       # weight of the input cost
+    beta: 0.3                       # trigger parameter, in (0, 1/sqrt 2)
+    lipschitz: auto                 # L of the policy, estimated numerically (about 63 here)
+    critic_rate: 10
+    actor_rate: 0.5
+    init: lqr                       # warm start from the discounted Riccati equation
+    exploration: {amplitude: 1, until: 50}   # probing signal, switched off after 50 s
 
 simulation:                         # OURS
   stage_time: 60
