@@ -23,9 +23,9 @@ trajectories:
     radius: 0.5
     omega: -0.5                     # clockwise
     phase: "pi/2"
-  z2:                               # OURS: as in paper_example.yaml
-    type: constant
-    point: [-1.5, -1.5]
+  z2:                               # OURS: as in paper_example.yaml (holding it needs u = 0);
+    type: constant                  # 1.06 from the circle, so with eps = 0.45 the two
+    point: [-1.0985, -1.0985]       # eps-balls never meet: p1 and p2 really are exclusive
 
 regions:
   box30:
