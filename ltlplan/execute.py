@@ -825,14 +825,34 @@ def _stage_goal(stage):
     return getattr(stage, "goal", None)
 
 
-def _stage_epsilon(stage, mission) -> float | None:
+def _goal_predicate(stage, mission):
+    """The tracking predicate the stage makes true (its goal, else one of its letter), or None."""
     goal = _stage_goal(stage)
-    names = [goal] if isinstance(goal, str) else list(getattr(stage, "letter", ()) or ())
+    names = [goal] if isinstance(goal, str) else sorted(getattr(stage, "letter", ()) or ())
     for name in names:
         p = mission.predicates.get(name) if isinstance(name, str) else None
         if p is not None and getattr(p, "kind", None) == "track":
-            return float(p.epsilon)
+            return p
     return None
+
+
+def _stage_epsilon(stage, mission) -> float | None:
+    p = _goal_predicate(stage, mission)
+    return None if p is None else float(p.epsilon)
+
+
+def goal_distance(seg: "Segment", mission) -> np.ndarray | None:
+    """``||x_S - z_S(t)||`` of the segment's goal tracking predicate at every sample, (T,).
+
+    This is what the predicate compares with its ``eps`` (only the states ``S`` it names, e.g.
+    the positions), unlike the controller's tracking error ``||x - z||`` over all states.  None
+    when the goal is not a tracking predicate.
+    """
+    p = _goal_predicate(seg.stage, mission) if seg.stage is not None else None
+    if p is None or not len(seg.t):
+        return None
+    z = np.atleast_2d(mission.trajectories[p.trajectory].sample(seg.t)).reshape(len(seg.t), -1)
+    return np.asarray(p.distance(seg.x, z), float).reshape(-1)
 
 
 def segment_stats(seg: Segment, mission) -> dict[str, Any]:
@@ -840,7 +860,9 @@ def segment_stats(seg: Segment, mission) -> dict[str, Any]:
 
     Keys: ``duration``, ``events``, ``solver_steps``, ``events_per_step``,
     ``min_inter_event_time``, ``mean_inter_event_time``, ``min_safety_margin``, ``max_abs_u``,
-    ``final_tracking_error``, ``epsilon`` (the goal predicate's), ``outcome``.
+    ``final_tracking_error`` (``||x - z||`` over all states), ``final_goal_distance`` (what the
+    goal predicate compares with its ``eps``, see :func:`goal_distance`), ``epsilon`` (the goal
+    predicate's), ``outcome``.
     """
     r = seg.result
     dur = float(seg.t_final - seg.t0)
@@ -873,8 +895,13 @@ def segment_stats(seg: Segment, mission) -> dict[str, Any]:
         "min_safety_margin": _f(margin),
         "max_abs_u": _f(max_u),
         "final_tracking_error": float(err[-1]) if len(err) else None,
+        "final_goal_distance": _last(goal_distance(seg, mission)),
         "epsilon": _stage_epsilon(seg.stage, mission) if seg.stage is not None else None,
     }
+
+
+def _last(a) -> float | None:
+    return None if a is None or not len(a) else float(a[-1])
 
 
 def _f(v) -> float | None:
@@ -1079,10 +1106,12 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
                                     "set numerically (the controller's wall guard)")
             if seg.outcome == "timeout":
                 eps = seg.stats.get("epsilon")
-                err = seg.stats.get("final_tracking_error")
+                err = seg.stats.get("final_goal_distance")
+                if err is None:
+                    err = seg.stats.get("final_tracking_error")
                 more = ""
                 if err is not None:
-                    more = f"; final tracking error {err:.3g}" + (f" (eps = {eps:g})" if eps else "")
+                    more = f"; final distance to the goal {err:.3g}" + (f" (eps = {eps:g})" if eps else "")
                 limit = ("its stage time" if duration >= sim.stage_time
                          else "the mission's total time")
                 raise _Stop("timeout", f"stage {seg.index} ({_stage_name(stage)}) did not reach "

@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from ..execute import goal_distance
+
 __all__ = ["write_plots", "plot_states", "plot_tracking_error", "plot_control", "plot_critic",
            "plot_automaton", "polygon_2d", "PLOT_FILES"]
 
@@ -235,13 +237,20 @@ def plot_tracking_error(result):
     fig = _figure(10, 6)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     last_eps = None
+    partial = False
     for k, s in enumerate(segs):
         e = s.x - s.z
         for i in range(e.shape[1]):
             ax1.plot(s.t, e[:, i], color=_COLORS[i % len(_COLORS)], lw=1.0,
                      label=f"{names[i]} - z_{names[i]}" if k == 0 else None)
         c = _COLORS[k % len(_COLORS)]
-        ax2.plot(s.t, np.linalg.norm(e, axis=1), color=c, lw=1.2, label=_seg_label(s))
+        d = goal_distance(s, m)
+        if d is None:
+            d, partial = np.linalg.norm(e, axis=1), partial
+        else:
+            p = _goal_pred(s, m)
+            partial = partial or len(p.states) != e.shape[1]
+        ax2.plot(s.t, d, color=c, lw=1.2, label=_seg_label(s))
         eps = s.stats.get("epsilon")
         if eps is not None:
             ax2.hlines(eps, s.t[0], s.t[-1], colors=c, linestyles="--", lw=1.2)
@@ -260,13 +269,21 @@ def plot_tracking_error(result):
     ax1.set_title("tracking error of the states", fontsize=9)
     ax1.legend(fontsize=8, loc="upper right")
     ax1.grid(alpha=0.3)
-    ax2.set_ylabel("||x - z||")
+    ax2.set_ylabel("||x_S - z_S||" if partial else "||x - z||")
     ax2.set_xlabel("t [s]")
-    ax2.set_title("tracking error norm per stage (dashed: the goal predicate's eps)", fontsize=9)
+    ax2.set_title("distance to the goal predicate per stage, over the states S it compares "
+                  "(dashed: its eps)" if partial else
+                  "tracking error norm per stage (dashed: the goal predicate's eps)", fontsize=9)
     ax2.set_ylim(bottom=0)
     ax2.legend(fontsize=8, loc="upper right")
     ax2.grid(alpha=0.3)
     return fig
+
+
+def _goal_pred(seg, mission):
+    from ..execute import _goal_predicate
+
+    return _goal_predicate(seg.stage, mission) if seg.stage is not None else None
 
 
 def _u_hat(seg) -> np.ndarray | None:

@@ -179,7 +179,8 @@ def stage_row(seg) -> list[str]:
     else:
         edge = "-"
     goal = getattr(stage, "goal", None) if seg.phase == "stage" else None
-    err = _fmt(st.get("final_tracking_error"))
+    d = st.get("final_goal_distance")
+    err = _fmt(d if d is not None else st.get("final_tracking_error"))
     if st.get("epsilon") is not None:
         err += f" ({_fmt(st.get('epsilon'))})"
     return [str(seg.index), edge, _fmt(goal), seg.outcome, _fmt(seg.t0, ".2f"), _fmt(st.get("duration"), ".2f"),
@@ -189,7 +190,7 @@ def stage_row(seg) -> list[str]:
 
 
 HEADER = ["#", "edge", "goal", "outcome", "t0 [s]", "dur [s]", "events", "steps", "ev/step",
-          "min iet [s]", "min margin", "max|u|", "final err (eps)"]
+          "min iet [s]", "min margin", "max|u|", "goal dist (eps)"]
 
 
 def format_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:

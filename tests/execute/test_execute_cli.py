@@ -30,7 +30,7 @@ def test_table_and_verdict_on_stdout(tmp_path, capsys):
     code = main(["run", QUICK, "--out", str(tmp_path), "--no-plots"])
     out = capsys.readouterr().out
     assert code == 0
-    assert "final err (eps)" in out and "hold" in out
+    assert "goal dist (eps)" in out and "hold" in out
     assert out.strip().splitlines()[-1].startswith("SATISFIED:")
     assert not list(tmp_path.glob("*.png"))
 

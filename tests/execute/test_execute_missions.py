@@ -50,7 +50,9 @@ def test_unreachable_second_target_times_out(tmp_path):
     last = rep["stages"][-1]
     assert last["goal"] == "p2" and last["outcome"] == "timeout"
     assert last["duration"] == pytest.approx(1.5)
-    assert last["final_tracking_error"] > last["epsilon"]
+    assert last["final_goal_distance"] > last["epsilon"]
+    assert last["final_goal_distance"] == pytest.approx(last["final_tracking_error"])  # S = all
+    assert "final distance to the goal" in rep["verdict"]
     assert "did not reach its goal within 1.5 s" in rep["verdict"]
     assert rep["stages"][0]["outcome"] == "reached"
 
