@@ -11,7 +11,7 @@ import ltlplan.execute as ex
 from ltlplan.execute import MissionInterrupted, run
 from ltlplan.report import read_trace_csv
 
-from conftest import dfa_always_not, dfa_paper, dfa_visit_both, make_mission
+from execute_fixtures import dfa_always_not, dfa_paper, dfa_visit_both, make_mission
 
 
 def order_p1_then_p2(q):
