@@ -382,6 +382,8 @@ def main(argv=None) -> int:
         agree = {"flloat": 0, "ltlf2dfa": 0}
         compared = {"flloat": 0, "ltlf2dfa": 0}
         slower = {"flloat": 0, "ltlf2dfa": 0}
+        min_ratio = {"flloat": float("inf"), "ltlf2dfa": float("inf")}
+        under_100 = {"flloat": 0, "ltlf2dfa": 0}
         max_states = 0
         for text in formulas:
             ours = run_worker("ours", text, 120.0)
@@ -401,13 +403,17 @@ def main(argv=None) -> int:
                 compared[tool] += 1
                 agree[tool] += r["live"] == ours["live"]
                 slower[tool] += r["cpu"] < ours["cpu"]
+                ratio = r["cpu"] / max(ours["cpu"], 1e-9)
+                min_ratio[tool] = min(min_ratio[tool], ratio)
+                under_100[tool] += ratio < 100
         print("-" * len(HEADER))
         print(f"random ({count} formulas, largest {max_states} states): total cpu seconds ours "
-              f"{tot['ours']:.3f} (worst {worst['ours']:.3f})")
+              f"{tot['ours']:.4f} (worst {worst['ours']:.4f})")
         for tool in tools:
             print(f"  {tool}: total {tot[tool]:.3f} s (worst {worst[tool]:.3f}) on {compared[tool]} "
                   f"finished, {fails[tool]} timed out/failed; live state counts equal to ours on "
-                  f"{agree[tool]}/{compared[tool]}; faster than ours on {slower[tool]}")
+                  f"{agree[tool]}/{compared[tool]}; faster than ours on {slower[tool]}; "
+                  f"smallest ratio {min_ratio[tool]:.0f}x, {under_100[tool]} under 100x")
     return 0
 
 
