@@ -59,7 +59,24 @@ def format_text(a: Automaton) -> str:
 def _handler(args: argparse.Namespace) -> int:
     from .translate import translate
 
-    a = translate(args.formula, prefixes="bad" if args.safe else "good", max_states=args.max_states)
+    from ..errors import FormulaClassError
+
+    try:
+        a = translate(args.formula, prefixes="bad" if args.safe else "good",
+                      max_states=args.max_states)
+    except FormulaClassError as exc:
+        from ..logic import is_cosafe, is_safe, parse
+
+        f = parse(args.formula)
+        if not args.safe and is_safe(f):
+            raise FormulaClassError(f"{exc}\n  hint: the formula is safe: add --safe for the DFA "
+                                    "of its bad prefixes", subformula=exc.subformula,
+                                    operator=exc.operator, column=exc.column) from None
+        if args.safe and is_cosafe(f):
+            raise FormulaClassError(f"{exc}\n  hint: the formula is co-safe: drop --safe for the "
+                                    "DFA of its good prefixes", subformula=exc.subformula,
+                                    operator=exc.operator, column=exc.column) from None
+        raise
     if args.format == "hoa":
         out = a.to_hoa().rstrip("\n")
     elif args.format == "dot":

@@ -229,7 +229,12 @@ def test_cli(capsys):
     assert main(["translate", "F p", "--format", "dot"]) == 0
     assert "digraph" in capsys.readouterr().out
     assert main(["translate", "G p"]) == 2
-    assert "co-safe" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "co-safe" in err and "add --safe" in err
+    assert main(["translate", "F p", "--safe"]) == 2
+    assert "drop --safe" in capsys.readouterr().err
+    assert main(["translate", "G F p"]) == 2     # neither class: no hint
+    assert "hint" not in capsys.readouterr().err
     assert main(["translate", "F ("]) == 2
     assert main(["translate", coverage(10), "--max-states", "50"]) == 2
     err = capsys.readouterr().err
