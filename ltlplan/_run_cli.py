@@ -106,7 +106,8 @@ class ProgressLine:
             what = f"stage {p.segment}: {p.stage.source}->{p.stage.target}" + (f" ({goal})" if goal else "")
         letter = "{" + ",".join(sorted(p.letter)) + "}"
         line = (f"  {what}  t = {p.t:8.2f} s  [{p.t_segment:6.2f}/{p.duration:g} s]  "
-                f"steps {p.checks:6d}  letter {letter}  q = {p.cosafe_state}")
+                f"events {p.events if p.events is not None else '?':>5}  steps {p.checks:6d}  "
+                f"letter {letter}  q = {p.cosafe_state}")
         import shutil
 
         width = shutil.get_terminal_size((100, 24)).columns - 1

@@ -203,8 +203,8 @@ class Progress:
     checks : int
         Monitor calls so far in this segment (one per accepted solver step).
     events : int or None
-        Events of the segment; known only in the ``"done"`` report at its end (the monitor is
-        not told which steps are events).
+        Events of the segment so far (counted live when the controller tells its monitor which
+        calls are events, as the built-in controllers do; exact in the ``"done"`` report).
     outcome : str or None
         The segment's outcome, in the ``"done"`` report.
     segment_phase : str or None
@@ -550,14 +550,16 @@ class _Monitor:
         self.samples_x: list[np.ndarray] = []
         self.outcome: str | None = None
         self.checks = 0
+        self.events = 0  # event instants reported by the controller (monitor(..., event=True))
         self._last_report = 0.0
 
-    def __call__(self, t: float, x: np.ndarray) -> bool:
+    def __call__(self, t: float, x: np.ndarray, event: bool = False) -> bool:
         if self.outcome is not None:  # already decided; the controller should have stopped
             return True
         t = float(t)
         x = np.array(x, dtype=float).reshape(-1)
         self.checks += 1
+        self.events += bool(event)
         self.samples_t.append(t)
         self.samples_x.append(x)
         r = self.runner
@@ -675,7 +677,8 @@ class _Runner:
             self.progress(Progress(segment=mon.segment, phase=phase or mon.phase, stage=mon.stage,
                                    t=t, t_segment=t - mon.t0, duration=mon.duration,
                                    checks=mon.checks, letter=self.letter or frozenset(),
-                                   cosafe_state=self.q, safe_state=self.qs, events=events,
+                                   cosafe_state=self.q, safe_state=self.qs,
+                                   events=mon.events if events is None else events,
                                    outcome=outcome, segment_phase=mon.phase))
         except Exception:  # noqa: BLE001 - a broken progress display must not end the mission
             self.progress = None

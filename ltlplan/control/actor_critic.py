@@ -67,7 +67,7 @@ import scipy.linalg
 
 from ..errors import ControllerDivergedError, ControllerError
 from .barrier import TransformedDynamics
-from .base import LearningResult, Monitor, ParamsMixin, TrackingProblem, register
+from .base import LearningResult, Monitor, ParamsMixin, TrackingProblem, event_aware, register
 from .basis import Basis, QuadraticBasis
 from .integrate import DormandPrince
 
@@ -693,6 +693,7 @@ def _root(fun, a: float, b: float, fa: float, fb: float, xtol: float) -> float:
 def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.ndarray,
               th_u0: np.ndarray, *, learning: bool, explore, explore_off: float | None,
               monitor: Monitor | None) -> LearningResult:
+    monitor = event_aware(monitor)  # called as monitor(t, x, event)
     ctrl = S.ctrl
     T, dyn = S.T, S.dyn
     k, n, m, p = S.k, S.n, S.m, S.basis.size
@@ -909,7 +910,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     breaks = [b for b in ([explore_off] if explore_off is not None else []) if t0 < b < t_end]
     th_big = 1e12
     tol_t = 1e-12 * max(1.0, abs(t_end))
-    if monitor is not None and monitor(t, T.to_x(y[i_s])):
+    if monitor is not None and monitor(t, T.to_x(y[i_s]), True):  # t0 is the first sample
         stop = "monitor"
         t_end = t  # skip the loop
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -1001,7 +1002,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 fcur = fn
             record(t, y)
             h = h_next
-            if monitor is not None and monitor(t, T.to_x(y[i_s])):
+            # continuous sampling: every accepted step is a sample (an "event")
+            if monitor is not None and monitor(t, T.to_x(y[i_s]), bool(is_event or continuous)):
                 stop = "monitor"
                 break
     if continuous:

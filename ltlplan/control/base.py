@@ -37,12 +37,43 @@ from ..errors import ControllerError
 from ..systems.dynamics import ControlAffine, Reference
 from ..systems.polytope import Polytope
 
-__all__ = ["TrackingProblem", "LearningResult", "Controller", "Monitor", "register", "get",
-           "available", "ENTRY_POINT_GROUP"]
+__all__ = ["TrackingProblem", "LearningResult", "Controller", "Monitor", "event_aware", "register",
+           "get", "available", "ENTRY_POINT_GROUP"]
 
 #: ``monitor(t, x) -> bool``: called after every accepted solver step and at every event;
-#: returning True stops the run there.
+#: returning True stops the run there.  A monitor that also takes a keyword ``event`` is told
+#: which calls are event instants (``event=True``); see :func:`event_aware`.
 Monitor = Callable[[float, np.ndarray], bool]
+
+
+def event_aware(monitor: Monitor | None) -> Callable[..., bool] | None:
+    """Wrap ``monitor`` so that it can always be called as ``m(t, x, event)``.
+
+    A monitor whose signature has a keyword ``event`` (or ``**kwargs``) receives it; a plain
+    ``monitor(t, x)`` is called without it.  Controllers call monitors through this.
+
+    Examples
+    --------
+    >>> seen = []
+    >>> m = event_aware(lambda t, x: seen.append(t) or False)
+    >>> m(0.5, None, True), seen
+    (False, [0.5])
+    >>> m2 = event_aware(lambda t, x, event=False: event)
+    >>> m2(0.0, None, True)
+    True
+    """
+    if monitor is None:
+        return None
+    import inspect
+
+    try:
+        params = inspect.signature(monitor).parameters.values()
+        takes = any(p.name == "event" or p.kind is inspect.Parameter.VAR_KEYWORD for p in params)
+    except (TypeError, ValueError):
+        takes = False
+    if takes:
+        return lambda t, x, event=False: monitor(t, x, event=event)
+    return lambda t, x, event=False: monitor(t, x)
 
 #: entry-point group for third-party controllers
 ENTRY_POINT_GROUP = "ltlplan.controllers"
