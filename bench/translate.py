@@ -70,65 +70,14 @@ import subprocess
 import sys
 import time
 
+from ltlplan.automata.families import (coverage, left_until, ordered, paper, right_until,
+                                       sequenced, strict, xchain)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-# ------------------------------------------------------------------------------------------
-# families (formula text understood by ltlplan, flloat and LTLf2DFA alike)
-# ------------------------------------------------------------------------------------------
-def _p(i: int) -> str:
-    return f"p{i}"
-
-
-def coverage(n: int) -> str:
-    return " & ".join(f"F({_p(i)})" for i in range(1, n + 1))
-
-
-def sequenced(n: int) -> str:
-    f = f"F({_p(n)})"
-    for i in range(n - 1, 0, -1):
-        f = f"F({_p(i)} & {f})"
-    return f
-
-
-def ordered(n: int) -> str:
-    parts = [sequenced(n)] + [f"(!{_p(i + 1)} U {_p(i)})" for i in range(1, n)]
-    return " & ".join(f"({x})" for x in parts) if n > 1 else parts[0]
-
-
-def strict(n: int) -> str:
-    f = None
-    for i in range(n, 0, -1):
-        later = [f"!{_p(j)}" for j in range(i + 1, n + 1)]
-        forbid = [f"!{_p(i)}"] + later + ([f"!{_p(i - 1)}"] if i > 1 else [])
-        right = " & ".join([_p(i)] + later + ([f"X({f})"] if f is not None else []))
-        f = f"(({' & '.join(forbid)}) U ({right}))" if forbid else f"({right})"
-    return f
-
-
-def right_until(n: int) -> str:
-    f = _p(n)
-    for i in range(n - 1, 0, -1):
-        f = f"({_p(i)} U {f})"
-    return f
-
-
-def left_until(n: int) -> str:
-    f = _p(1)
-    for i in range(2, n + 1):
-        f = f"({f} U {_p(i)})"
-    return f
-
-
-def paper(n: int) -> str:
-    return "F(p2) & (!p2 U p1)"
-
-
-def xchain(n: int) -> str:
-    f = _p(n)
-    for i in range(n - 1, 0, -1):
-        f = f"({_p(i)} & X({f}))"
-    return f"F({f})"
+# the families (formula text understood by ltlplan, flloat and LTLf2DFA alike) live in
+# ltlplan.automata.families, shared with the tests
 
 
 def random_formulas(count: int, seed: int = 2024) -> list[str]:

@@ -9,48 +9,9 @@ from itertools import combinations
 import pytest
 
 from ltlplan.automata import Automaton, translate
-
-def _sequenced(n):
-    f = f"F p{n}"
-    for i in range(n - 1, 0, -1):
-        f = f"F(p{i} & {f})"
-    return f
-
-
-def _right(n):
-    f = f"p{n}"
-    for i in range(n - 1, 0, -1):
-        f = f"(p{i} U {f})"
-    return f
-
-
-def _left(n):
-    f = "p1"
-    for i in range(2, n + 1):
-        f = f"({f} U p{i})"
-    return f
-
-
-def _xchain(n):
-    f = f"p{n}"
-    for i in range(n - 1, 0, -1):
-        f = f"(p{i} & X {f})"
-    return f"F({f})"
-
-
-def _ordered(n):
-    return " & ".join([f"({_sequenced(n)})"] + [f"(!p{i + 1} U p{i})" for i in range(1, n)])
-
-
-def _strict(n):
-    f = None
-    for i in range(n, 0, -1):
-        later = [f"!p{j}" for j in range(i + 1, n + 1)]
-        forbid = [f"!p{i}"] + later + ([f"!p{i - 1}"] if i > 1 else [])
-        right = " & ".join([f"p{i}"] + later + ([f"X({f})"] if f is not None else []))
-        f = f"(({' & '.join(forbid)}) U ({right}))"
-    return f
-
+from ltlplan.automata.families import (left_until as _left, ordered as _ordered,
+                                       right_until as _right, sequenced as _sequenced,
+                                       strict as _strict, xchain as _xchain)
 
 GOOD = ([(" & ".join(f"F p{i}" for i in range(1, n + 1))) for n in range(1, 5)]
         + [_sequenced(n) for n in range(1, 5)] + [_right(n) for n in range(2, 5)]

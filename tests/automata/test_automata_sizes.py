@@ -8,57 +8,12 @@ import pytest
 
 import ltlplan
 from ltlplan.automata import Automaton, translate
+from ltlplan.automata.families import (coverage, left_until, ordered, right_until, sequenced,
+                                       strict, xchain)
 from ltlplan.cli import main
 from ltlplan.errors import AutomatonTooLargeError, FormulaClassError, LTLSyntaxError
 from ltlplan.logic.parser import parse
 from ltlplan.logic.syntax import Always, Atom, Eventually, Next, Not, Or, and_, or_
-
-
-def coverage(n):
-    return " & ".join(f"F p{i}" for i in range(1, n + 1))
-
-
-def sequenced(n):
-    f = f"F p{n}"
-    for i in range(n - 1, 0, -1):
-        f = f"F(p{i} & {f})"
-    return f
-
-
-def right_until(n):
-    f = f"p{n}"
-    for i in range(n - 1, 0, -1):
-        f = f"(p{i} U {f})"
-    return f
-
-
-def left_until(n):
-    f = "p1"
-    for i in range(2, n + 1):
-        f = f"({f} U p{i})"
-    return f
-
-
-def xchain(n):
-    f = f"p{n}"
-    for i in range(n - 1, 0, -1):
-        f = f"(p{i} & X {f})"
-    return f"F{f}" if f.startswith("(") else f"F {f}"
-
-
-def ordered(n):
-    return " & ".join([f"({sequenced(n)})"] + [f"(!p{i + 1} U p{i})" for i in range(1, n)])
-
-
-def strict(n):
-    """Strict ordering as in bench/translate.py (a nested until chain)."""
-    f = None
-    for i in range(n, 0, -1):
-        later = [f"!p{j}" for j in range(i + 1, n + 1)]
-        forbid = [f"!p{i}"] + later + ([f"!p{i - 1}"] if i > 1 else [])
-        right = " & ".join([f"p{i}"] + later + ([f"X({f})"] if f is not None else []))
-        f = f"(({' & '.join(forbid)}) U ({right}))" if forbid else f"({right})"
-    return f
 
 
 def no_recurrence(n):
