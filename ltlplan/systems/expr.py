@@ -790,14 +790,7 @@ def _compile(node: Expr) -> Callable:
         if isinstance(exponent, Num) and exponent.value == 2.0:
             return lambda x: np.square(a(x))
         return lambda x: np.power(a(x), b(x))
-    impl = _IMPL[op]
-    if len(fs) == 1:
-        (a,) = fs
-        return lambda x: impl(a(x))
-    if len(fs) == 2:
-        a, b = fs
-        return lambda x: impl(a(x), b(x))
-    return lambda x: impl(*[f(x) for f in fs])
+    return _apply(_IMPL[op], fs)
 
 
 def _smin(a, b):
@@ -858,14 +851,7 @@ def _compile_scalar(node: Expr) -> Callable:
             v = a(x)
             return v * v
         return _sq
-    impl = _SCALAR[op]
-    if len(fs) == 1:
-        (a,) = fs
-        return lambda x: impl(a(x))
-    if len(fs) == 2:
-        a, b = fs
-        return lambda x: impl(a(x), b(x))
-    return lambda x: impl(*[f(x) for f in fs])
+    return _apply(_SCALAR[op], fs)
 
 
 class CompiledArray:
@@ -1042,3 +1028,14 @@ def compile_matrix(rows: Sequence[Sequence[str | float | Expr]], names: Sequence
 def compile_array(exprs: Sequence[Expr], shape: tuple[int, ...], names: Sequence[str]) -> CompiledArray:
     """A :class:`CompiledArray` from already parsed entries (flattened, C order)."""
     return CompiledArray(exprs, shape, names)
+
+
+def _apply(impl, fs):
+    """The closure ``x -> impl(f1(x), ..., fk(x))``, unrolled for one and two arguments."""
+    if len(fs) == 1:
+        (a,) = fs
+        return lambda x: impl(a(x))
+    if len(fs) == 2:
+        a, b = fs
+        return lambda x: impl(a(x), b(x))
+    return lambda x: impl(*[f(x) for f in fs])
