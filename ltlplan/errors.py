@@ -168,6 +168,10 @@ class ExpressionError(LtlplanError, ValueError):
         1-based column of the offending token inside the expression.
     text : str
         The expression.
+    offset : int or None
+        0-based position in the full expression when the message shows a window of a long one.
+    entry : int or None
+        Index of the entry in an array of expressions, when the expression is one of them.
     """
 
     def __init__(self, message: str, *, text: str, column: int, length: int = 1) -> None:
@@ -175,6 +179,8 @@ class ExpressionError(LtlplanError, ValueError):
         self.column = column
         self.length = max(1, length)
         self.reason = message
+        self.offset: int | None = None
+        self.entry: int | None = None
         caret = " " * (column - 1) + "^" * self.length
         super().__init__(f"{message} (column {column})\n  {text}\n  {caret}")
 

@@ -29,9 +29,10 @@ array([0.5, 0. ])
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 import scipy.linalg
 from scipy.integrate import solve_ivp
 
@@ -267,51 +268,50 @@ class Reference:
            [1., 2.]])
     """
 
-    def __init__(self, h: ArrayFn, z0: Sequence[float], t0: float = 0.0, *,
+    def __init__(self, h: ArrayFn, z0: ArrayLike, t0: float = 0.0, *,
                  name: str | None = None, jac_h: ArrayFn | None = None,
                  _H: np.ndarray | None = None) -> None:
         if not callable(h):
             raise ControllerError("h must be a callable")
-        z0 = np.asarray(z0, dtype=float).reshape(-1)
-        if z0.size == 0 or not np.all(np.isfinite(z0)):
-            raise ControllerError(f"reference z0 must be a non-empty finite vector, got {z0.tolist()}")
+        z = np.asarray(z0, dtype=float).reshape(-1)
+        if z.size == 0 or not np.all(np.isfinite(z)):
+            raise ControllerError(f"reference z0 must be a non-empty finite vector, got {z.tolist()}")
         if not np.isfinite(t0):
             raise ControllerError(f"reference t0 must be finite, got {t0}")
         self._h = h
-        self.z0 = z0
+        self.z0 = z
         self.t0 = float(t0)
         self.name = name or "reference"
         self._jac_h = jac_h
         self._H = None if _H is None else np.asarray(_H, dtype=float)
-        n = z0.size
+        n = z.size
         if self._H is None:
             _check_vectorised(h, n, (n,), "h")
-        self._fwd = None  # (t_end, OdeSolution)
-        self._bwd = None
+        self._fwd: tuple[float, Any] | None = None  # (t_end, OdeSolution)
+        self._bwd: tuple[float, Any] | None = None
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def constant(cls, point: Sequence[float], *, name: str | None = None) -> "Reference":
+    def constant(cls, point: ArrayLike, *, name: str | None = None) -> "Reference":
         """A fixed point (regulation): ``h = 0``."""
         from ._args import floats
 
-        point = floats(point, "the point").reshape(-1)
-        return cls.linear(np.zeros((point.size, point.size)), point, 0.0, name=name or "constant")
+        p = floats(point, "the point").reshape(-1)
+        return cls.linear(np.zeros((p.size, p.size)), p, 0.0, name=name or "constant")
 
     @classmethod
-    def linear(cls, H: Sequence[Sequence[float]], z0: Sequence[float], t0: float = 0.0, *,
+    def linear(cls, H: ArrayLike, z0: ArrayLike, t0: float = 0.0, *,
                name: str | None = None) -> "Reference":
         """``zdot = H z``, sampled exactly as ``expm(H (t - t0)) z0``."""
         from ._args import floats
 
-        H = np.atleast_2d(floats(H, "H"))
-        z0 = floats(z0, "z0").reshape(-1)
-        if H.shape != (z0.size, z0.size):
-            raise ControllerError(f"H has shape {H.shape}; expected ({z0.size}, {z0.size}) to match z0")
-        if not np.all(np.isfinite(H)):
+        Hc = np.atleast_2d(floats(H, "H")).copy()
+        z = floats(z0, "z0").reshape(-1)
+        if Hc.shape != (z.size, z.size):
+            raise ControllerError(f"H has shape {Hc.shape}; expected ({z.size}, {z.size}) to match z0")
+        if not np.all(np.isfinite(Hc)):
             raise ControllerError("H must be finite")
-        Hc = H.copy()
-        return cls(lambda z: z @ Hc.T, z0, t0, name=name or "linear", jac_h=lambda z: Hc, _H=Hc)
+        return cls(lambda z: z @ Hc.T, z, t0, name=name or "linear", jac_h=lambda z: Hc, _H=Hc)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -415,9 +415,12 @@ class Reference:
         """``expm(H dt) z0`` for many ``dt``: through the eigendecomposition of ``H`` when it is
         well conditioned (checked once against ``expm`` at ``dt = 1`` and ``dt = 10``, and at
         the largest ``|dt|`` of each call), else one ``expm`` per time."""
+        H = self._H
+        if H is None:
+            raise ControllerError("internal: _sample_linear called on a reference that is not linear")
         if not hasattr(self, "_eig"):
-            w, V = np.linalg.eig(self._H)
-            self._eig = None
+            w, V = np.linalg.eig(H)
+            self._eig: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
             if np.linalg.cond(V) < 1e6:
                 cz = np.linalg.solve(V, self.z0.astype(complex))
                 self._eig = (w, V, cz)
@@ -429,9 +432,11 @@ class Reference:
             ok, out = self._eig_ok(dt, check=dt.size > 8)
             if ok:
                 return out
-        return scipy.linalg.expm(self._H[None, :, :] * dt[:, None, None]) @ self.z0
+        return scipy.linalg.expm(H[None, :, :] * dt[:, None, None]) @ self.z0
 
     def _eig_ok(self, dt: np.ndarray, check: bool = True) -> tuple[bool, np.ndarray]:
+        if self._eig is None or self._H is None:
+            raise ControllerError("internal: _eig_ok called without an eigendecomposition")
         w, V, cz = self._eig
         out = (np.exp(np.outer(dt, w)) * cz) @ V.T
         if not check:

@@ -166,9 +166,10 @@ def _is(node: Expr, value: float) -> bool:
 
 
 def _fold(op: str, args: Sequence[Expr]) -> Expr | None:
-    if all(isinstance(a, Num) for a in args):
+    values = [a.value for a in args if isinstance(a, Num)]
+    if len(values) == len(args):
         with np.errstate(all="ignore"):
-            return _num(_IMPL[op](*[a.value for a in args]))
+            return _num(_IMPL[op](*values))
     return None
 
 
@@ -510,7 +511,7 @@ def _lex_check(text: str) -> None:
                 depth -= 1
             last = tok
     except lark.exceptions.UnexpectedCharacters as exc:
-        pos = exc.pos_in_stream
+        pos = exc.pos_in_stream or 0
         ch = text[pos]
         if ch == ".":
             after_operand = last is not None and last.type in ("NAME", "RPAR", "NUMBER") and last.end_pos == pos
@@ -518,8 +519,10 @@ def _lex_check(text: str) -> None:
             raise _fail(text, msg, pos) from None
         if ch == "*" and text[pos:pos + 2] == "**":  # pragma: no cover - lexed as a token
             raise _fail(text, "unexpected `**`", pos, 2) from None
-        msg = _CHAR_PROBLEMS.get(ch)
-        if msg is None:
+        problem = _CHAR_PROBLEMS.get(ch)
+        if problem is not None:
+            msg = problem
+        else:
             if ch in "%&|~@$?":
                 msg = f"operator `{ch}` is not supported (operators: + - * / **)"
             else:
@@ -627,7 +630,7 @@ def _suggest(word: str, options) -> str | None:
 
 def _build(text: str, tree, variables: Mapping[str, int], params: Mapping[str, float]) -> Expr:
     """Turn the lark tree into an :data:`Expr`, iteratively (no recursion on deep input)."""
-    from lark import Token, Tree
+    from lark import Tree
 
     known = {*variables, *params, *CONSTANTS}
     out: list[tuple[Expr, int, int]] = []   # (node, start position, depth)
@@ -637,12 +640,12 @@ def _build(text: str, tree, variables: Mapping[str, int], params: Mapping[str, f
         assert isinstance(item, Tree)
         kind = item.data
         if kind == "number":
-            tok = item.children[0]
-            out.append((Num(float(tok)), tok.start_pos, 1))
+            tok, pos = _leading_token(item)
+            out.append((Num(float(tok)), pos, 1))
             continue
         if kind == "name":
-            tok = item.children[0]
-            out.append((_resolve(text, tok, variables, params, known), tok.start_pos, 1))
+            tok, pos = _leading_token(item)
+            out.append((_resolve(text, tok, variables, params, known), pos, 1))
             continue
         subtrees = [c for c in item.children if isinstance(c, Tree)]
         if kind == "call":
@@ -658,11 +661,10 @@ def _build(text: str, tree, variables: Mapping[str, int], params: Mapping[str, f
         nodes = [r[0] for r in results]
         depth = 1 + max((r[2] for r in results), default=0)
         if kind in ("call", "call0"):
-            tok = item.children[0]
-            pos = tok.start_pos
+            tok, pos = _leading_token(item)
             node = _call(text, tok, nodes, variables, params)
         else:
-            pos = item.meta.start_pos if not item.meta.empty else results[0][1]
+            pos = int(item.meta.start_pos) if not item.meta.empty else results[0][1]
             if kind in ("add", "sub", "mul", "div"):
                 # a chain a + b + c ... is one n-ary node: only the right operand adds a level
                 left_same = isinstance(nodes[0], Op) and nodes[0].op in ("add", "mul")
@@ -686,6 +688,16 @@ def _build(text: str, tree, variables: Mapping[str, int], params: Mapping[str, f
         out.append((node, pos, depth))
     assert len(out) == 1
     return out[0][0]
+
+
+def _leading_token(tree):
+    """The first child of ``tree`` (a token of the parsed text) and its position."""
+    from lark import Token
+
+    tok = tree.children[0]
+    if not isinstance(tok, Token) or tok.start_pos is None:  # pragma: no cover - grammar invariant
+        raise TypeError(f"expression tree {tree.data!r} does not start with a token of the text")
+    return tok, tok.start_pos
 
 
 def _resolve(text: str, tok, variables, params, known) -> Expr:
@@ -880,7 +892,7 @@ class CompiledArray:
             raise ValueError(f"{len(self.exprs)} expressions do not fill shape {self.shape}")
         self._fns = [_compile(e) for e in self.exprs]
         self._sfns = [_compile_scalar(e) for e in self.exprs]
-        self._jac = None
+        self._jac: CompiledArray | None = None
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
@@ -910,7 +922,7 @@ class CompiledArray:
             n = len(self.names)
             if len(self.shape) == 1:
                 entries = [diff(e, l) for e in self.exprs for l in range(n)]
-                shape = (self.shape[0], n)
+                shape: tuple[int, ...] = (self.shape[0], n)
             elif len(self.shape) == 2:
                 r, c = self.shape
                 entries = [diff(self.exprs[i * c + j], l) for i in range(r) for l in range(n) for j in range(c)]

@@ -45,9 +45,9 @@ def _paper(**params: float) -> ControlAffine:
             x1, x2 = float(x[0]), float(x[1])
             c = cos(2.0 * x1) + 2.0
             return np.array([-x1 + x2, -0.5 * x1 - 0.5 * x2 * (1.0 - c * c)])
-        x1, x2 = x[..., 0], x[..., 1]
-        c = np.cos(2.0 * x1) + 2.0
-        return np.stack([-x1 + x2, -0.5 * x1 - 0.5 * x2 * (1.0 - c * c)], axis=-1)
+        v1, v2 = x[..., 0], x[..., 1]
+        cv = np.cos(2.0 * v1) + 2.0
+        return np.stack([-v1 + v2, -0.5 * v1 - 0.5 * v2 * (1.0 - cv * cv)], axis=-1)
 
     def g(x: np.ndarray) -> np.ndarray:
         if x.ndim == 1:

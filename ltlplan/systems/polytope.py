@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import ControllerError
 
@@ -55,35 +56,35 @@ class Polytope:
     upper: np.ndarray
     names: tuple[str, ...] = field(default=())
 
-    def __init__(self, A: Sequence[Sequence[float]], lower: Sequence[float], upper: Sequence[float],
+    def __init__(self, A: ArrayLike, lower: ArrayLike, upper: ArrayLike,
                  *, names: Sequence[str] | None = None) -> None:
         from ._args import floats
 
-        A = np.atleast_2d(np.array(floats(A, "polytope A"), dtype=float))
+        mat = np.atleast_2d(np.array(floats(A, "polytope A"), dtype=float))
         lo = np.array(floats(lower, "polytope lower"), dtype=float).reshape(-1)
         hi = np.array(floats(upper, "polytope upper"), dtype=float).reshape(-1)
-        if A.ndim != 2 or A.size == 0:
-            raise ControllerError(f"polytope: A must be a non-empty (k, n) matrix, got shape {A.shape}")
-        k, n = A.shape
+        if mat.ndim != 2 or mat.size == 0:
+            raise ControllerError(f"polytope: A must be a non-empty (k, n) matrix, got shape {mat.shape}")
+        k, n = mat.shape
         if lo.size != k or hi.size != k:
             raise ControllerError(f"polytope: A has {k} rows but lower has {lo.size} and upper {hi.size}")
         labels = tuple(str(s) for s in names) if names is not None else tuple(f"row {i}" for i in range(k))
         if len(labels) != k:
             raise ControllerError(f"polytope: {len(labels)} names for {k} rows")
         for i in range(k):
-            if not np.all(np.isfinite(A[i])):
-                raise ControllerError(f"polytope {labels[i]}: A has a non-finite entry {A[i].tolist()}")
+            if not np.all(np.isfinite(mat[i])):
+                raise ControllerError(f"polytope {labels[i]}: A has a non-finite entry {mat[i].tolist()}")
             if not np.isfinite(lo[i]) or not np.isfinite(hi[i]):
                 raise ControllerError(
                     f"polytope {labels[i]}: bounds must be finite (got lower={lo[i]}, upper={hi[i]}); "
                     "the barrier needs c < 0 < C on every row: write a wide finite bound instead")
-            if not np.any(A[i]):
+            if not np.any(mat[i]):
                 raise ControllerError(f"polytope {labels[i]}: the row of A is zero")
             if not lo[i] < hi[i]:
                 raise ControllerError(f"polytope {labels[i]}: lower = {lo[i]} is not below upper = {hi[i]}")
-        for arr in (A, lo, hi):
+        for arr in (mat, lo, hi):
             arr.setflags(write=False)
-        object.__setattr__(self, "A", A)
+        object.__setattr__(self, "A", mat)
         object.__setattr__(self, "lower", lo)
         object.__setattr__(self, "upper", hi)
         object.__setattr__(self, "names", labels)
@@ -91,10 +92,10 @@ class Polytope:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def box(cls, lo: Sequence[float], hi: Sequence[float], *, names: Sequence[str] | None = None) -> "Polytope":
+    def box(cls, lo: ArrayLike, hi: ArrayLike, *, names: Sequence[str] | None = None) -> "Polytope":
         """The box ``lo <= x <= hi`` (``A = I``)."""
-        lo = np.asarray(lo, dtype=float).reshape(-1)
-        return cls(np.eye(lo.size), lo, hi, names=names)
+        low = np.asarray(lo, dtype=float).reshape(-1)
+        return cls(np.eye(low.size), low, hi, names=names)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -118,36 +119,34 @@ class Polytope:
         return np.linalg.norm(self.A, axis=1)
 
     # ------------------------------------------------------------------ queries
-    def _check_x(self, x: np.ndarray) -> np.ndarray:
+    def _check_x(self, x: ArrayLike) -> np.ndarray:
         from ._args import floats
 
-        x = floats(x, "the point x")
-        if x.shape[-1:] != (self.n,):
-            raise ControllerError(f"polytope of dimension {self.n} given a point of shape {x.shape}")
-        return x
+        arr = floats(x, "the point x")
+        if arr.shape[-1:] != (self.n,):
+            raise ControllerError(f"polytope of dimension {self.n} given a point of shape {arr.shape}")
+        return arr
 
-    def margin(self, x: Sequence[float] | np.ndarray) -> np.ndarray | float:
+    def margin(self, x: ArrayLike) -> np.ndarray | float:
         """Smallest distance from ``x`` to the faces, in ``x`` units; negative outside.
 
         ``min_i min(a_i x - lower_i, upper_i - a_i x) / ||a_i||``; ``x`` of shape
         ``(n,)`` gives a float, ``(N, n)`` an array ``(N,)``.
         """
-        x = self._check_x(x)
-        q = x @ self.A.T
+        q = self._check_x(x) @ self.A.T
         d = np.minimum(q - self.lower, self.upper - q) / self.row_norms
         out = d.min(axis=-1)
         return float(out) if np.ndim(out) == 0 else out
 
-    def contains(self, x: Sequence[float] | np.ndarray, *, strict: bool = True) -> bool | np.ndarray:
+    def contains(self, x: ArrayLike, *, strict: bool = True) -> bool | np.ndarray:
         """Whether ``x`` is inside (``strict``: in the open interior)."""
         m = self.margin(x)
         res = (np.asarray(m) > 0) if strict else (np.asarray(m) >= 0)
         return bool(res) if np.ndim(res) == 0 else res
 
-    def violated_row(self, x: Sequence[float]) -> tuple[int, str, float] | None:
+    def violated_row(self, x: ArrayLike) -> tuple[int, str, float] | None:
         """``(index, name, signed distance)`` of the worst row at ``x`` if ``x`` is not strictly inside."""
-        x = self._check_x(x)
-        q = self.A @ x
+        q = self.A @ self._check_x(x)
         d = np.minimum(q - self.lower, self.upper - q) / self.row_norms
         i = int(np.argmin(d))
         return None if d[i] > 0 else (i, self.names[i], float(d[i]))
