@@ -82,7 +82,7 @@ def _apply_to_settings(mission, overrides: dict[str, Any], seed: int | None):
     from ..mission.yamlsafe import Document
 
     sim_now = {f.name: getattr(mission.simulation, f.name) for f in dataclasses.fields(mission.simulation)}
-    data = {"controller": {"name": mission.controller.name, "params": dict(mission.controller.params)},
+    data: dict[str, Any] = {"controller": {"name": mission.controller.name, "params": dict(mission.controller.params)},
             "simulation": dict(sim_now)}
     data["initial_state"] = [float(v) for v in mission.initial_state]
     items = list(overrides.items())

@@ -40,7 +40,7 @@ import math
 import os
 import re
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping, Sequence, Union
 
 import numpy as np
 
@@ -49,13 +49,19 @@ from ..errors import (ControllerError, ExpressionError, FormulaClassError, Ltlpl
 from . import schema as S
 from .yamlsafe import Document, child_path, load_yaml_file, load_yaml_text
 
+if TYPE_CHECKING:
+    from .model import Mission
+
 __all__ = ["load_mission", "load_mission_text"]
+
+#: Overrides as a mapping of dotted keys to values, or as (key, value) pairs (``--set`` order).
+Overrides = Union[Mapping[str, Any], Sequence[tuple[str, Any]]]
 
 _PREDICATE_NAME = re.compile(r"^[a-z][A-Za-z0-9_]*$")
 _LTL_WORDS = {"true", "false", "xor"}
 
 
-def load_mission(path: str | os.PathLike, *, overrides: Mapping[str, Any] | None = None,
+def load_mission(path: str | os.PathLike, *, overrides: Overrides | None = None,
                  seed: int | None = None, origins: Mapping[str, str] | None = None) -> "Mission":
     """Load and validate a mission file.
 
@@ -63,7 +69,7 @@ def load_mission(path: str | os.PathLike, *, overrides: Mapping[str, Any] | None
     ----------
     path : str or path-like
         A YAML mission file (see the "Mission file reference" in README.md).
-    overrides : mapping, optional
+    overrides : mapping or sequence of (key, value) pairs, optional
         Settings replaced before validation (``--set``): dotted key paths of the file such as
         ``simulation.stage_time`` or ``controller.params.exploration.seed`` and their values
         (see :mod:`ltlplan.mission.overrides`).  They go through the same checks as the file;
@@ -100,7 +106,7 @@ def load_mission(path: str | os.PathLike, *, overrides: Mapping[str, Any] | None
 
 
 def load_mission_text(text: str, *, name: str = "mission", path: str | None = None,
-                      overrides: Mapping[str, Any] | None = None, seed: int | None = None) -> "Mission":
+                      overrides: Overrides | None = None, seed: int | None = None) -> "Mission":
     """Load a mission from YAML text (``name`` is the default mission name; ``overrides`` and
     ``seed`` as for :func:`load_mission`)."""
     if not isinstance(text, str):
@@ -109,7 +115,7 @@ def load_mission_text(text: str, *, name: str = "mission", path: str | None = No
     return build_mission(doc, name, overrides=overrides, seed=seed)
 
 
-def build_mission(doc: Document, default_name: str, *, overrides: Mapping[str, Any] | None = None,
+def build_mission(doc: Document, default_name: str, *, overrides: Overrides | None = None,
                   seed: int | None = None, origins: Mapping[str, str] | None = None) -> "Mission":
     """Validate a parsed document (with optional overrides) into a :class:`Mission`.
 
@@ -127,7 +133,7 @@ def build_mission(doc: Document, default_name: str, *, overrides: Mapping[str, A
     return mission
 
 
-def with_overrides(doc: Document, overrides: Mapping[str, Any] | None, *, seed: int | None = None,
+def with_overrides(doc: Document, overrides: Overrides | None, *, seed: int | None = None,
                    origins: Mapping[str, str] | None = None) -> tuple[Document, list[str]]:
     """A copy of ``doc`` with the overrides set (see :func:`ltlplan.mission.overrides.apply_to_data`)
     and their key paths recorded, so that errors name them; and the notes to show."""
@@ -161,7 +167,7 @@ def with_overrides(doc: Document, overrides: Mapping[str, Any] | None, *, seed: 
                                   controller_params=_controller_parameters)
     new = Document(data=data, locations=dict(doc.locations), key_locations=dict(doc.key_locations),
                    nodes=dict(doc.nodes), text=doc.text, path=doc.path)
-    new.overridden = dict(getattr(doc, "overridden", {}))
+    new.overridden = dict(doc.overridden)
     for (key, value), written in zip(items, shown):
         k = O.format_key(O._normalise(O.split_key(str(key))))
         new.overridden[k] = (org.get(written, "--set"), written, value)
@@ -179,7 +185,9 @@ def _state_names_of(data: Any) -> list[str] | None:
         try:
             from ..systems import models
 
-            params = system.get("params") if isinstance(system.get("params"), dict) else {}
+            params = system.get("params")
+            if not isinstance(params, dict):
+                params = {}
             return list(models.get_model(system["model"], **{k: _yaml12_number(v) for k, v in params.items()})
                         .state_names)
         except Exception:  # noqa: BLE001 - the loader reports a bad model
@@ -234,7 +242,7 @@ class _Builder:
 
     def _override_of(self, key: str):
         """The override that set ``key`` (or one of its parents or children), if any."""
-        overridden = getattr(self.doc, "overridden", None)
+        overridden = self.doc.overridden
         if not overridden:
             return None
         best = None
@@ -261,7 +269,7 @@ class _Builder:
     def _expr_error(self, key: str, exc: ExpressionError, what: str = "invalid expression") -> MissionError:
         from ..systems.expr import window
 
-        offset = getattr(exc, "offset", max(0, exc.column - 1))
+        offset = exc.offset if exc.offset is not None else max(0, exc.column - 1)
         shown, shift = window(_one_line(exc.text), offset)
         caret = " " * shift + "^" * max(1, min(exc.length, len(shown) - shift))
         return self.error(key, f"{what}: {exc.reason}\n    {shown}\n    {caret}", offset=offset)
@@ -615,7 +623,7 @@ class _Builder:
         def h(z, Hc=Hc, cc=cc):
             return np.asarray(z) @ Hc.T + cc
 
-        return Reference(h, z0, 0.0, name=name, jac_h=lambda z, Hc=Hc: Hc)
+        return Reference(h, z0, 0.0, name=name, jac_h=lambda z: Hc)
 
     # ------------------------------------------------------------------ regions
     def _region(self, name: str, spec: dict):
@@ -687,7 +695,8 @@ class _Builder:
         ws = self.doc.data.get("workspace") if isinstance(self.doc.data, dict) else None
         if isinstance(ws, dict) and isinstance(ws.get("states"), list) and len(ws["states"]) == 2 \
                 and all(s in self.names for s in ws["states"]):
-            return tuple(self.names.index(s) for s in ws["states"])
+            a, b = (self.names.index(s) for s in ws["states"])
+            return a, b
         return None
 
     def _polygon_region(self, name: str, spec: dict, key: str):
@@ -699,10 +708,12 @@ class _Builder:
         from ..workspace.cells import halfplanes, is_convex
         from ..workspace.model import PolygonRegion
 
+        states: tuple[int, int] | None
         if spec["states"] is not None:
-            states = self._state_indices(spec["states"], f"{key}.states")
-            if len(set(states)) != 2:
+            indices = self._state_indices(spec["states"], f"{key}.states")
+            if len(set(indices)) != 2:
                 raise self.error(f"{key}.states", "give two different states")
+            states = (indices[0], indices[1])
         else:
             states = self._plane()
             if states is None:
@@ -715,7 +726,7 @@ class _Builder:
                              hint="list the vertices in order around the boundary, without "
                                   "crossing edges")
         if not is_convex(poly, 1e-12):
-            return PolygonRegion(states=tuple(states), polygon=poly, n=self.n,
+            return PolygonRegion(states=states, polygon=poly, n=self.n,
                                  names=(f"{name} polygon",))
         N, d = halfplanes(poly)
         A = np.zeros((len(d), self.n))
@@ -809,10 +820,10 @@ class _Builder:
                              hint=exc.hint, offset=offset) from None
         for sub in iter_subformulas(f):
             if isinstance(sub, Atom) and sub.name not in predicates:
-                offset = sub.span.start if sub.span is not None else None
+                at = sub.span.start if sub.span is not None else None
                 raise self.error(key, f"`{sub.name}` in the {part} formula is not a predicate",
                                  hint=_closest(sub.name, predicates) or f"predicates: {', '.join(predicates)}",
-                                 offset=offset)
+                                 offset=at)
         return f
 
     def _specification(self, spec: dict, predicates: dict):
@@ -895,7 +906,7 @@ class _Builder:
                 classify(safe, safe_text, "specification.safe", require_safe)
         if spec["exclusive"] is None:
             tracks = [k for k, p in predicates.items() if p.kind == "track"]
-            exclusive = (frozenset(tracks),) if len(tracks) >= 2 else ()
+            exclusive: tuple[frozenset[str], ...] = (frozenset(tracks),) if len(tracks) >= 2 else ()
         else:
             groups = []
             for i, group in enumerate(spec["exclusive"]):
@@ -1025,7 +1036,7 @@ def _yaml12_number(v: Any) -> Any:
 def _freeze(params: dict) -> dict:
     """Controller/model parameters: numbers written ``1e-4`` become floats, nested numeric lists
     read-only numpy arrays."""
-    out = {}
+    out: dict[str, Any] = {}
     params = {k: _yaml12_number(v) for k, v in params.items()}
     for k, v in params.items():
         if isinstance(v, list):

@@ -513,7 +513,7 @@ def check(value: Any, spec: Any, key: str, number: Callable[[str, str], float]) 
                  or (isinstance(o, (MapOf, Record, Variants)) and isinstance(value, dict))]
         if len(cands) > 1 and isinstance(value, list) and value:
             nested = isinstance(value[0], list)
-            cands = [o for o in cands if isinstance(o.item, Seq) == nested] or cands
+            cands = [o for o in cands if isinstance(o, Seq) and isinstance(o.item, Seq) == nested] or cands
         if cands:
             return check(value, cands[0], key, number)
         kinds = " or ".join(sorted({o.label for o in spec.options}))

@@ -71,6 +71,9 @@ class Document:
         The file's text.
     path : str or None
         The file name, for messages.
+    overridden : dict str -> (str, str, object)
+        Key paths replaced by overrides (``--set``, ``--seed``): where the override came from,
+        the key as written and the value, so that an error names the override.
     """
 
     data: Any
@@ -79,6 +82,7 @@ class Document:
     nodes: dict[str, Any] = field(default_factory=dict)
     text: str = ""
     path: str | None = None
+    overridden: dict[str, tuple[str, str, Any]] = field(default_factory=dict)
 
     def where(self, key: str) -> tuple[int | None, int | None]:
         """(line, column) of ``key``, or of its nearest ancestor that has one."""
