@@ -44,4 +44,3 @@ simulation:
   total_time: 300
   hold_time: 2
   seed: 0
-  warm_start: false                 # each stage has its own barrier (another cell): learn afresh

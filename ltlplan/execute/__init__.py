@@ -45,8 +45,10 @@ Continuity and hold
 -------------------
 Each stage starts from the state and time where the previous one stopped.  With
 ``simulation.warm_start`` the previous stage's learned ``(critic, actor)`` weights are passed as
-``initial_weights`` when the stages' safety sets have the same number of rows (so the critic
-bases have the same size); otherwise the controller initialises itself.  ``simulation.seed``,
+``initial_weights`` when the two stages have the same safety set (same ``A``, ``lower`` and
+``upper``: the learned functions live in that set's barrier coordinates; the references may
+differ); otherwise the controller initialises itself (weights learned under one cell's barrier
+are a poor start in the next cell's).  ``simulation.seed``,
 ``rtol``, ``atol`` and ``max_step`` are passed to a controller that takes parameters of those
 names, unless the mission's controller parameters set them.  The hold phase deploys the last
 stage's learned policy (``ctrl.run``: no learning, no exploration) on that stage's reference

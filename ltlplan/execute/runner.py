@@ -402,14 +402,38 @@ def _warm_weights(result, ctrl) -> tuple[np.ndarray, np.ndarray] | None:
     return np.array(wc, float), np.array(wa, float)
 
 
-def _dims_match(prev_seg: Segment | None, stage) -> bool:
+def _same_safe_set(a, b) -> bool:
+    """Whether two safety sets define the same barrier transformation: both None, or polytopes
+    with equal ``A``, ``lower`` and ``upper`` (relative tolerance 1e-12)."""
+    if a is None or b is None:
+        return a is None and b is None
+    A1, A2 = np.asarray(a.A, float), np.asarray(b.A, float)
+    if A1.shape != A2.shape:
+        return False
+    scale = max(1.0, float(np.max(np.abs(A1))), float(np.max(np.abs(a.upper))),
+                float(np.max(np.abs(a.lower))))
+    tol = 1e-12 * scale
+    return bool(np.allclose(A1, A2, rtol=0, atol=tol)
+                and np.allclose(a.lower, b.lower, rtol=0, atol=tol)
+                and np.allclose(a.upper, b.upper, rtol=0, atol=tol))
+
+
+def _warm_compatible(prev_seg: Segment | None, stage) -> bool:
+    """Whether the previous segment's learned weights may start ``stage`` (``warm_start``).
+
+    The critic and the actor are functions of ``X = [e_s; z_s]`` in the barrier coordinates
+    ``s = b(A x + r)`` of the stage's safety set, so weights learned under one barrier mean
+    something else under another, even with the same number of rows (the cells of a workspace:
+    same row count, other bounds).  They are reused only when the safety sets are equal (same
+    ``A``, ``lower``, ``upper``, hence the same ``r``, ``c``, ``C``); the plant, the cost and
+    the bases come from the same mission and controller settings.  The reference may differ:
+    its point ``z_s`` is an argument of the learned functions, which is what the paper's
+    example relies on (a circle, then a point, in one box).  Otherwise the stage starts from
+    the controller's own initialisation (the LQR warm start by default)."""
     if prev_seg is None or prev_seg.result is None or prev_seg.stage is None:
         return False
-    a, b = prev_seg.stage, stage
-    sa, sb = getattr(a, "safe_set", None), getattr(b, "safe_set", None)
-    ka = None if sa is None else sa.k
-    kb = None if sb is None else sb.k
-    return ka == kb
+    return _same_safe_set(getattr(prev_seg.stage, "safe_set", None),
+                          getattr(stage, "safe_set", None))
 
 
 def _build_controller(mission):
@@ -681,7 +705,7 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
             duration = min(sim.stage_time, remaining)
             ctrl = _build_controller(mission)
             warm = _warm_weights(last_seg.result, ctrl) if (
-                sim.warm_start and _dims_match(last_seg, stage)) else None
+                sim.warm_start and _warm_compatible(last_seg, stage)) else None
             seg = runner.run_segment(stage, "stage", duration, ctrl, learning=True, warm=warm)
             last_seg, last_ctrl = seg, ctrl
             expected = stage.target

@@ -28,7 +28,7 @@ def mission_text(*, obstacles: dict, regions: dict, cosafe: str, x0=(-6.0, 0.0),
     lines += ["predicates:", "  on_floor: {inside: floor}"]
     lines += [f"  {k}: {{inside: {k}}}" for k in regions]
     lines += ["specification:", f"  cosafe: {json.dumps(cosafe)}", f"  safe: {json.dumps(safe)}",
-              "simulation: {stage_time: 40, total_time: 600, hold_time: 1, warm_start: false, seed: 0}"]
+              "simulation: {stage_time: 40, total_time: 600, hold_time: 1, seed: 0}"]
     return "\n".join(lines) + "\n" + extra
 
 
