@@ -113,7 +113,8 @@ def _guarded(args_list: list[str], debug: bool) -> int:
     """Parse and run with every exception mapped to an exit code and a one-line message."""
     try:
         parser = build_parser()
-        known = set(parser._subparsers._group_actions[0].choices) if parser._subparsers else set()
+        known = {name for action in parser._actions if isinstance(action, argparse._SubParsersAction)
+                 for name in action.choices}
         # `ltlplan MISSION.yaml ...` is `ltlplan run MISSION.yaml ...`
         if args_list and not args_list[0].startswith("-") and args_list[0] not in known and "run" in known:
             args_list.insert(0, "run")

@@ -90,6 +90,34 @@ class DenseOutput:
         return cls(t0, t1, fn, kind="chord")
 
 
+_MarginFn = Callable[[np.ndarray, np.ndarray, dict], np.ndarray]
+
+
+def _track_margin(trajectory: str, idx: list[int], eps: float) -> _MarginFn:
+    """``eps - ||x_S - z_S||`` of a tracking predicate."""
+    def fn(ts: np.ndarray, X: np.ndarray, zs: dict) -> np.ndarray:
+        Z = zs[trajectory]
+        return eps - np.linalg.norm(X[:, idx] - Z[:, idx], axis=1)
+
+    return fn
+
+
+def _region_margin(region) -> _MarginFn:
+    """The signed distance to a region's faces (its ``margin``)."""
+    def fn(ts: np.ndarray, X: np.ndarray, zs: dict) -> np.ndarray:
+        return np.asarray(region.margin(X), float).reshape(-1)
+
+    return fn
+
+
+def _region_sign(predicate, region) -> _MarginFn:
+    """+1 inside and -1 outside, for a region that only answers membership."""
+    def fn(ts: np.ndarray, X: np.ndarray, zs: dict) -> np.ndarray:
+        return np.where(np.asarray(predicate.holds(X, region), bool).reshape(-1), 1.0, -1.0)
+
+    return fn
+
+
 class Margins:
     """The margins of a mission's predicates, evaluated on many ``(t, x)`` at once.
 
@@ -107,7 +135,7 @@ class Margins:
 
     def __init__(self, mission) -> None:
         self.names: list[str] = []
-        self._fns: list[Callable[[np.ndarray, np.ndarray, dict], np.ndarray]] = []
+        self._fns: list[_MarginFn] = []
         #: whether each margin is a 1-Lipschitz function of x (else only its sign is meaningful)
         self.lipschitz: list[bool] = []
         self.track_refs: list[str] = []
@@ -116,28 +144,16 @@ class Margins:
             self.names.append(name)
             if p.kind == "track":
                 self.track_refs.append(p.trajectory)
-                idx = list(p.states)
-                eps = float(p.epsilon)
-
-                def fn(ts, X, zs, _p=p, _idx=idx, _eps=eps):
-                    Z = zs[_p.trajectory]
-                    return _eps - np.linalg.norm(X[:, _idx] - Z[:, _idx], axis=1)
-
-                self._fns.append(fn)
+                self._fns.append(_track_margin(p.trajectory, list(p.states), float(p.epsilon)))
                 self.lipschitz.append(True)
             else:
                 region = regions[p.region]
                 if callable(getattr(region, "margin", None)):
-                    def fn(ts, X, zs, _r=region):
-                        return np.asarray(_r.margin(X), float).reshape(-1)
-
+                    self._fns.append(_region_margin(region))
                     self.lipschitz.append(True)
                 else:  # only the sign is known: +1 inside, -1 outside
-                    def fn(ts, X, zs, _p=p, _r=region):
-                        return np.where(np.asarray(_p.holds(X, _r), bool).reshape(-1), 1.0, -1.0)
-
+                    self._fns.append(_region_sign(p, region))
                     self.lipschitz.append(False)
-                self._fns.append(fn)
         self.track_refs = sorted(set(self.track_refs))
         self._trajectories = trajectories
         self.all_lipschitz = all(self.lipschitz)

@@ -111,12 +111,12 @@ def evaluate(predicates: Mapping[str, Predicate], trajectories: Mapping, regions
     out: dict[str, np.ndarray] = {}
     samples: dict[str, np.ndarray] = {}
     for name, p in predicates.items():
-        if p.kind == "track":
+        if isinstance(p, TrackPredicate):
             if p.trajectory not in samples:
                 samples[p.trajectory] = np.atleast_2d(trajectories[p.trajectory].sample(t))
-            out[name] = np.asarray(p.holds(x, samples[p.trajectory]), dtype=bool).reshape(-1)
+            out[name] = np.asarray(p.holds(x, samples[p.trajectory]), dtype=np.bool_).reshape(-1)
         else:
-            out[name] = np.asarray(p.holds(x, regions[p.region]), dtype=bool).reshape(-1)
+            out[name] = np.asarray(p.holds(x, regions[p.region]), dtype=np.bool_).reshape(-1)
     return out
 
 

@@ -115,10 +115,12 @@ def report_dict(result) -> dict[str, Any]:
     segs = [s for s in result.segments if len(s.t)]
     margins = [s.stats.get("min_safety_margin") for s in segs if s.stats.get("min_safety_margin") is not None]
     maxu = [s.stats.get("max_abs_u") for s in segs if s.stats.get("max_abs_u") is not None]
-    totals = {
+    events = sum(s.stats.get("events") or 0 for s in result.segments)
+    steps = sum(s.stats.get("solver_steps") or 0 for s in result.segments)
+    totals: dict[str, Any] = {
         "simulated_time": (result.segments[-1].t_final - result.segments[0].t0) if result.segments else 0.0,
-        "events": sum(s.stats.get("events") or 0 for s in result.segments),
-        "solver_steps": sum(s.stats.get("solver_steps") or 0 for s in result.segments),
+        "events": events,
+        "solver_steps": steps,
         "min_safety_margin": min(margins) if margins else None,
         "max_abs_u": max(maxu) if maxu else None,
         "replans": len(result.replans),
@@ -128,8 +130,8 @@ def report_dict(result) -> dict[str, Any]:
         "uncertified_time": sum((s.stats.get("monitor") or {}).get("uncertified_time") or 0.0
                                 for s in result.segments),
     }
-    if totals["solver_steps"]:
-        totals["events_per_step"] = totals["events"] / totals["solver_steps"]
+    if steps:
+        totals["events_per_step"] = events / steps
     plan_d = None
     if result.plan is not None:
         try:
