@@ -6,7 +6,7 @@ import dataclasses
 import logging
 import math
 import time
-from typing import Any, Callable, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 import numpy as np
 
@@ -18,6 +18,9 @@ from .results import (AutomatonStep, MissionInterrupted, MissionResult, Progress
                       Violation, verdict_line)
 from .signals import Terminated, deferred, handle_signals
 from .stats import _stage_goal, segment_stats
+
+if TYPE_CHECKING:
+    from ..automata.automaton import Automaton
 
 _log = logging.getLogger("ltlplan.execute")
 _control_log = logging.getLogger("ltlplan.control")
@@ -61,10 +64,10 @@ class _Runner:
         self.mission = mission
         self.sim = mission.simulation
         self.progress = progress
-        self.cosafe = None
-        self.safe = None
-        self.q = None
-        self.qs = None
+        self.cosafe: Automaton | None = None
+        self.safe: Automaton | None = None
+        self.q: Any = None
+        self.qs: Any = None
         self.letter: frozenset[str] | None = None
         self.steps: list[AutomatonStep] = []
         self.segments: list[Segment] = []
@@ -79,6 +82,12 @@ class _Runner:
         self._current: _Monitor | None = None
         self._current_ctrl = None
 
+    def violation_stop(self) -> _Stop:
+        """The end of the run after a violation outcome, with the violation's message."""
+        if self.violation is None:  # pragma: no cover - read() records the violation first
+            raise RuntimeError("internal: a violation outcome without a recorded violation")
+        return _Stop("violation", self.violation.message)
+
     # -------------------------------------------------------------- automata
     def _step_safe(self, qs, letter):
         if self.safe is None:
@@ -90,7 +99,10 @@ class _Runner:
         """Step both automata on ``letter``; return the segment's outcome if it must stop."""
         prev_letter = self.letter if self.letter is not None else frozenset()
         q, qs = self.q, self.qs
-        q2 = self.cosafe.step(q, _restrict(letter, self.cosafe))
+        cosafe = self.cosafe
+        if cosafe is None:  # pragma: no cover - _execute sets the automata first
+            raise RuntimeError("internal: a letter was read before the plan set the automata")
+        q2 = cosafe.step(q, _restrict(letter, cosafe))
         qs2 = self._step_safe(qs, letter)
         self.letter = letter
         self.q, self.qs = q2, qs2
@@ -98,14 +110,14 @@ class _Runner:
         if self.safe is not None and qs2 in self.safe.accepting:
             kind, outcome = "violation", "violation"
             self._violation(t, x, letter, prev_letter, "safe", qs, qs2, self.safe)
-        elif q2 in self.cosafe.accepting:
+        elif q2 in cosafe.accepting:
             kind = "stay" if q2 == q else "accept"
             if not self.accepted:
                 self.accepted = True
                 outcome = "accepted"
-        elif self.cosafe.is_sink(q2):
+        elif cosafe.is_sink(q2):
             kind, outcome = "violation", "violation"
-            self._violation(t, x, letter, prev_letter, "cosafe", q, q2, self.cosafe)
+            self._violation(t, x, letter, prev_letter, "cosafe", q, q2, cosafe)
         elif q2 == q:
             kind = "stay"
         elif stage is not None and q2 == stage.target:
@@ -235,7 +247,7 @@ class _Runner:
 
     # -------------------------------------------------------------- segments
     def run_segment(self, stage, phase: str, duration: float, ctrl, *, learning: bool,
-                    warm: Mapping[str, Any] | None):
+                    warm: tuple[np.ndarray, np.ndarray] | None):
         index = len(self.segments) + 1
         t0 = self.t
         mon = _Monitor(self, index, phase, stage, t0, duration)
@@ -247,7 +259,7 @@ class _Runner:
             mon(t0, self.x)  # the start of a segment is checked too (same letter: no step)
             if learning:
                 kwargs: dict[str, Any] = {"monitor": mon}
-                if warm:
+                if warm is not None:
                     kwargs["initial_weights"] = warm
                 result = ctrl.learn(problem, self.x.copy(), duration, t0=t0, **kwargs)
             else:
@@ -677,7 +689,7 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
         outcome = runner.read(runner.t, runner.x, mission.letter(runner.t, runner.x), 0,
                               stages[0] if stages else None, "stage", initial=True)
         if outcome == "violation":
-            raise _Stop("violation", runner.violation.message)
+            raise runner.violation_stop()
         if outcome == "reached":  # the first planned edge is taken at once
             stages.pop(0)
         last_seg: Segment | None = None
@@ -705,12 +717,12 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
             duration = min(sim.stage_time, remaining)
             ctrl = _build_controller(mission)
             warm = _warm_weights(last_seg.result, ctrl) if (
-                sim.warm_start and _warm_compatible(last_seg, stage)) else None
+                sim.warm_start and last_seg is not None and _warm_compatible(last_seg, stage)) else None
             seg = runner.run_segment(stage, "stage", duration, ctrl, learning=True, warm=warm)
             last_seg, last_ctrl = seg, ctrl
             expected = stage.target
             if seg.outcome == "violation":
-                raise _Stop("violation", runner.violation.message)
+                raise runner.violation_stop()
             _check_budget_outcome(runner, seg, f"stage {seg.index} ({_stage_name(stage)})")
             if seg.outcome == "timeout":
                 eps = seg.stats.get("epsilon")
@@ -736,7 +748,7 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
             seg = runner.run_segment(hold_stage, "hold", float(sim.hold_time), ctrl,
                                      learning=learning, warm=None)
             if seg.outcome == "violation":
-                raise _Stop("violation", runner.violation.message)
+                raise runner.violation_stop()
             _check_budget_outcome(runner, seg, "the hold phase")
         n_st = sum(1 for s in runner.segments if s.phase == "stage")
         t_acc = next((s.t for s in runner.steps if s.kind == "accept"), runner.t)

@@ -570,7 +570,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
                                  stage_cost=stage_cost, names=names)
     exclusive = (default_exclusive(mission.predicates) if spec.exclusive is None
                  else tuple(spec.exclusive))
-    extra = set()
+    extra: set[str] = set()
     for c in spec.constraints:
         extra |= formula_atoms(c) & set(mission.predicates)
     from ..workspace.model import implicit_obstacles, moving_tracks
@@ -634,7 +634,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         if p.kind == "track" and p.name in names and p.trajectory not in samples:
             samples[p.trajectory] = np.atleast_2d(mission.trajectories[p.trajectory].sample(T))
     x0_ref = Reference.constant(x_start, name="x0")
-    positions: dict[tuple, dict] = {
+    positions: dict[tuple, dict[str, Any] | None] = {
         ("start",): {"P": np.broadcast_to(x_start, (T.size, n)), "reference": x0_ref,
                      "trajectory": None}}
 
@@ -661,7 +661,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             P = samples[pred.trajectory]
             if ctx[0] == "at":  # pinned at the switching time (the letter needs more than p)
                 P = np.broadcast_to(P[ctx[2]], P.shape)
-            entry = {"P": P, "reference": mission.trajectories[pred.trajectory],
+            entry: dict[str, Any] | None = {"P": P, "reference": mission.trajectories[pred.trajectory],
                      "trajectory": pred.trajectory}
         else:  # ("point", goal regions, regions kept during the stage)
             group = sorted(ctx[1] | ctx[2])
@@ -677,6 +677,13 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
                          "reference": Reference.constant(point, name=f"centre of {label}"),
                          "trajectory": None}
         positions[ctx] = entry
+        return entry
+
+    def reached(ctx: tuple) -> dict[str, Any]:
+        """The position of a context the search reached (those always exist)."""
+        entry = position(ctx)
+        if entry is None:  # pragma: no cover - the search keeps only contexts with a position
+            raise RuntimeError(f"internal: the planner reached a context without a position: {ctx!r}")
         return entry
 
     stay_cache: dict = {}
@@ -721,7 +728,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         """Distance (T,) of the position ``ctx`` to the set where predicate ``name`` holds."""
         key = (ctx, name)
         if key not in along_cache:
-            P = position(ctx)["P"]
+            P = reached(ctx)["P"]
             p = mission.predicates[name]
             along_cache[key] = (track_distance(p, P, samples[p.trajectory]) if p.kind == "track"
                                 else region_distance(mission.regions[p.region], P))
@@ -733,10 +740,10 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         key = (ctx, needed, inside_stage)
         if key in goal_cache:
             return goal_cache[key]
-        P = position(ctx)["P"]
+        P = reached(ctx)["P"]
         tracks = sorted(nm for nm in needed if mission.predicates[nm].kind == "track")
         insides = sorted(nm for nm in needed if mission.predicates[nm].kind == "inside")
-        result = None
+        result: tuple[float, int, str | None, tuple] | None = None
         if tracks:
             goal = tracks[0]
             g = mission.predicates[goal]
@@ -794,7 +801,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
     # -- 4. build the product search graph from the start -------------------------------
     G = nx.DiGraph()
     last = frozenset(letter) & names if (letter is not None and stutter_free) else None
-    start_node = (q_init, s_init, ("start",), last)
+    start_node: tuple = (q_init, s_init, ("start",), last)
     G.add_node(start_node)
     frontier = [start_node]
     seen = {start_node}
@@ -878,11 +885,11 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
             if v in hops and abs(e["weight"] + dist[v] - dist[u]) <= tol(dist[u]):
                 stg = 1 if e["kind"] == "stage" else 0
                 if v == _SINK:
-                    key = (stg + hops[v], ())
+                    rank: tuple = (stg + hops[v], ())
                 else:
-                    key = (stg + hops[v], letter_key(e["letter"]), _skey(v[0]), _skey(v[1]),
-                           _ctx_key(v[2]))
-                cands.append((key, v))
+                    rank = (stg + hops[v], letter_key(e["letter"]), _skey(v[0]), _skey(v[1]),
+                            _ctx_key(v[2]))
+                cands.append((rank, v))
         if cands:
             cands.sort(key=lambda c: c[0])
             v = cands[0][1]
@@ -899,7 +906,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
     stage_steps: list[frozenset] = []
     stage_weight = 0.0
     stage_safe_states = [s_init]
-    prev_ref = positions[("start",)]
+    prev_ref = reached(("start",))
     last_letter = None
     for u, v, e in walk:
         if v == _SINK:
@@ -924,9 +931,9 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         if goal is None:
             ref, traj = prev_ref["reference"], prev_ref["trajectory"]
         else:
-            entry = position(ctx2)
-            ref, traj = entry["reference"], entry["trajectory"]
-            prev_ref = entry
+            end = reached(ctx2)
+            ref, traj = end["reference"], end["trajectory"]
+            prev_ref = end
         safe_set = None
         if inside:
             try:
@@ -965,7 +972,7 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
     except Exception:  # noqa: BLE001 - evaluation problems surface when the run starts
         first = None
     # hold: the last planned letter if it can be held, else the letter true now, else the first
-    hold = next((a for a in (last_letter, first) if a in holds_), holds_[0])
+    hold = next((a for a in (last_letter, first) if a is not None and a in holds_), holds_[0])
 
     state_text = "the initial state" if x0 is None else f"the state x0 at t0 = {t0:g}"
     # -- 7. checks ------------------------------------------------------------------------
@@ -973,10 +980,10 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
         P = stages[0].safe_set
         row = P.violated_row(x_start)
         what = f"{P.names[row[0]]} (signed distance {row[2]:.6g})" if row else "a row"
-        where = _where(mission, "initial_state") if x0 is None else {"path": mission.path}
+        at = _where(mission, "initial_state") if x0 is None else {"path": mission.path}
         raise MissionError(
             f"{state_text} {x_start.tolist()} is not strictly inside the safety set of stage 1 "
-            f"({' & '.join(stages[0].inside)}): {what} is violated", **where,
+            f"({' & '.join(stages[0].inside)}): {what} is violated", **at,
             hint="the barrier needs the state strictly inside the safe set")
     for st in stages:
         if st.safe_set is None or st.reference is None:
