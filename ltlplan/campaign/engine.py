@@ -18,6 +18,7 @@ start): the runs work on small matrices, where BLAS threads only cost time.
 
 from __future__ import annotations
 
+import asyncio
 import json
 import os
 import sys
@@ -282,7 +283,7 @@ def _sweep(campaign: Campaign, client, out_dir: Path, workers, scheduler, resume
 
                 try:
                     client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT:g}s")
-                except (OSError, TimeoutError, ValueError, TypeError) as exc:
+                except (OSError, TimeoutError, asyncio.TimeoutError, ValueError, TypeError) as exc:
                     raise MissionError(f"cannot connect to the Dask scheduler at {scheduler}: {exc}",
                                        hint="start one with `dask scheduler` and `dask worker ADDRESS`, "
                                             "or leave out --scheduler to use this machine") from None
@@ -293,7 +294,9 @@ def _sweep(campaign: Campaign, client, out_dir: Path, workers, scheduler, resume
             if not client.scheduler_info().get("workers"):
                 try:  # an existing cluster whose workers are still starting
                     client.wait_for_workers(1, timeout=WAIT_FOR_WORKERS)
-                except (TimeoutError, OSError):
+                except (TimeoutError, asyncio.TimeoutError, OSError):
+                    # asyncio.TimeoutError: distributed's timeouts derive from it, and it is not
+                    # the builtin TimeoutError before Python 3.11
                     raise MissionError(f"the Dask scheduler at {scheduler or 'the local cluster'} has no "
                                        f"workers (waited {WAIT_FOR_WORKERS:g} s)",
                                        hint="start some with `dask worker ADDRESS`") from None
