@@ -89,6 +89,7 @@ __all__ = ["BarrierActorCritic", "Exploration", "saturation_cost", "lqr_warm_sta
 
 _SAMPLING = ("event", "continuous", "periodic")
 _INITS = ("lqr", "random", "zero")
+_BACKUPS = ("auto", "lqr", "none")
 
 
 # ---------------------------------------------------------------------- exploration
@@ -321,9 +322,10 @@ class BarrierActorCritic(ParamsMixin):
         offset), ``"quadratic"`` otherwise.
     actor_basis : "critic", "linear" or Basis
         See the module notes.
-    critic_law : "gradient" or "extrapolation"
-        ``"gradient"`` (default): the paper's normalised gradient on the trajectory's Bellman
-        residual (needs the probing signal).  ``"extrapolation"``: Bellman-error extrapolation
+    critic_law : "auto", "gradient" or "extrapolation"
+        ``"gradient"``: the paper's normalised gradient on the trajectory's Bellman
+        residual (needs the probing signal).  ``"auto"`` (default): ``"gradient"`` with
+        ``init: lqr``, ``"extrapolation"`` with ``init`` random or zero.  ``"extrapolation"``: Bellman-error extrapolation
         over ``N`` model-evaluated points around the state (:mod:`ltlplan.control.critic`): a
         value-iteration flow, then optionally the recursive-least-squares law of
         controller-math.md section 8; learns without exploration, from zero or random weights.
@@ -339,6 +341,19 @@ class BarrierActorCritic(ParamsMixin):
     init : "lqr", "random" or "zero"
         Initial weights: the discounted LQR solution at ``X = 0`` mapped onto the basis,
         uniform in ``[0, 1]`` (the paper's), or zero.
+    backup : "auto", "lqr" or "none"
+        Simplex architecture (Seto, Krogh, Sha & Chutinan, ACC 1998; Sha 2001): ``"lqr"``
+        applies the LQR warm-start policy (the verified backup) while the learned actor is not
+        certified; the critic learns off-policy meanwhile, and the learned actor takes over
+        once it is certified on the extrapolation points around the state (relative Bellman
+        RMS of the actor's and of the critic's greedy policy <= ``certify_tol`` and the
+        decrease condition ``V' <= gamma V - r / 2`` at every point); it hands back to the
+        backup when that fails (tolerance ``2 certify_tol``, or any point with ``V' > gamma V``)
+        or when the largest barrier coordinate of the safe set reaches ``safety_guard - 2``
+        (3 without a safeguard).  ``"auto"`` (default): ``"lqr"`` for ``init`` random or zero,
+        ``"none"`` for ``init: lqr`` (the actor starts as the backup).
+    certify_tol : float
+        The relative Bellman-error tolerance of the certification, in ``(0, 1)``.
     exploration : dict, Exploration or None
         Probing signal during ``learn`` (keys ``amplitude``, ``frequencies``, ``until``, ``seed``).
     sampling : "event", "continuous" or "periodic"
@@ -384,14 +399,15 @@ class BarrierActorCritic(ParamsMixin):
     def __init__(self, *, Q: Any = 1.0, input_bound: float | None = 3.0, discount: float = 0.1,
                  gamma1: float = 1.0, beta: float = 0.3, lipschitz: float | str = "auto",
                  critic_rate: float = 10.0, actor_rate: float = 0.5,
-                 critic_law: str = "gradient", extrapolation: Any = None,
+                 critic_law: str = "auto", extrapolation: Any = None,
                  tracking: str = "auto",
                  basis: str | Basis = "auto", actor_basis: str | Basis = "critic",
                  init: str = "lqr", exploration: Any = Exploration(amplitude=1.0, until=50.0),
                  sampling: str = "event", period: float = 0.05, trigger_floor: float = 1e-7,
                  min_dwell: float = 1e-3, rtol: float = 1e-5, atol: float = 1e-8,
                  max_step: float = 0.2, s_max: float = 30.0, seed: int = 0,
-                 lipschitz_safety: float = 1.5, safety_guard: float | None = 5.0) -> None:
+                 lipschitz_safety: float = 1.5, safety_guard: float | None = 5.0,
+                 backup: str = "auto", certify_tol: float = 0.1) -> None:
         self.Q = Q
         self.input_bound = input_bound
         self.discount = discount
@@ -418,6 +434,8 @@ class BarrierActorCritic(ParamsMixin):
         self.seed = seed
         self.lipschitz_safety = lipschitz_safety
         self.safety_guard = safety_guard
+        self.backup = backup
+        self.certify_tol = certify_tol
 
     # ------------------------------------------------------------------ validation
     def check_params(self) -> None:
@@ -486,8 +504,14 @@ class BarrierActorCritic(ParamsMixin):
             raise ControllerError(f"actor_basis must be 'critic', 'linear' or a Basis, got {self.actor_basis!r}")
         if self.init not in _INITS:
             raise ControllerError(f"init must be one of {list(_INITS)}, got {self.init!r}")
-        if self.critic_law not in CRITIC_LAWS:
-            raise ControllerError(f"critic_law must be one of {list(CRITIC_LAWS)}, got {self.critic_law!r}")
+        if self.backup not in _BACKUPS:
+            raise ControllerError(f"backup must be one of {list(_BACKUPS)}, got {self.backup!r}")
+        ct = self.certify_tol
+        if not (_is_real(ct) and 0 < ct < 1):
+            raise ControllerError(f"certify_tol must be in (0, 1), got {ct!r}")
+        if self.critic_law not in CRITIC_LAWS + ("auto",):
+            raise ControllerError(f"critic_law must be one of {list(CRITIC_LAWS + ('auto',))}, "
+                                  f"got {self.critic_law!r}")
         Extrapolation.from_spec(self.extrapolation).check()
         if self.tracking not in TRACKING_MODES:
             raise ControllerError(f"tracking must be one of {list(TRACKING_MODES)}, got {self.tracking!r}")
@@ -675,7 +699,10 @@ class _Setup:
         self.sampling = sampling
         self.notes = notes
         self.rng = np.random.default_rng(ctrl.seed)
-        self.law = ctrl.critic_law
+        # critic_law "auto": the paper's gradient law from the LQR warm start, the extrapolation
+        # law from random or zero weights (the gradient law does not learn from there: tested)
+        self.law = ctrl.critic_law if ctrl.critic_law != "auto" else \
+            ("gradient" if ctrl.init == "lqr" else "extrapolation")
         self.ext = Extrapolation.from_spec(ctrl.extrapolation)
         self.feedforward = ctrl.tracking == "feedforward"  # resolved by _setup for "auto"
         ab = ctrl.actor_basis
@@ -769,20 +796,36 @@ class _Setup:
             return self.rng.uniform(0, 1, p), self.rng.uniform(0, 1, q)
         if self.ctrl.init == "zero":
             return np.zeros(p), np.zeros(q)
-        P, K, note = lqr_warm_start(self.dyn, self.Qm, self.gamma, self.gamma1)
+        th_c, th_u, note = self.lqr_weights(self.rng)
         if note:
             self.notes.append(note)
-        th_c = _weights_from_P(self.basis, P, self.rng)
+        return th_c, th_u
+
+    def lqr_weights(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, str | None]:
+        """``(critic, actor, note)`` weights of the LQR warm start (:func:`lqr_warm_start`)."""
+        P, K, note = lqr_warm_start(self.dyn, self.Qm, self.gamma, self.gamma1)
+        th_c = _weights_from_P(self.basis, P, rng)
         if self.actor_kind == "critic":
             th_u = th_c.copy()
         elif self.actor_kind == "linear":
             th_u = (-K).reshape(-1)
         else:
-            Xs = self.rng.normal(size=(max(200, 10 * self.q), 2 * self.k)) * 0.1
+            Xs = rng.normal(size=(max(200, 10 * self.q), 2 * self.k)) * 0.1
             F = np.concatenate([self.actor_features(x) for x in Xs])
             tgt = np.concatenate([-K @ x for x in Xs])
             th_u = np.linalg.lstsq(F, tgt, rcond=None)[0]
-        return th_c, th_u
+        return th_c, th_u, note
+
+    def backup_weights(self) -> np.ndarray | None:
+        """The Simplex backup's actor weights (the LQR warm start), or None without a backup."""
+        mode = self.ctrl.backup
+        if mode == "none" or (mode == "auto" and self.ctrl.init == "lqr" and self.law == "gradient"):
+            return None
+        _, th_b, note = self.lqr_weights(np.random.default_rng([int(self.ctrl.seed), 7]))
+        if note and "no stabilising" in note and "error block" not in note:
+            self.notes.append("simplex: no LQR backup (" + note + "); the learned actor is applied")
+            return None
+        return th_b
 
 
 # ---------------------------------------------------------------------- the simulation loop
@@ -886,9 +929,19 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         return ud_cache["ud"]
 
     # held (sampled) quantities, mutable; with feedforward u = u_d(z) + mu, mu = lam_mu tanh(v / lam_mu)
+    # "u_c", "R_c": the learned actor's held input and cost (the critic evaluates that policy);
+    # they differ from "u", "R" (the applied ones) only while the Simplex backup is applied
     held = {"X": None, "v": zero_m, "u": zero_m, "R": 0.0, "th_u": th_u0.astype(float).copy(),
             "v_app": zero_m, "sigma": 1.0, "guard": False, "L": None, "rho2": math.inf,
-            "ud": zero_m, "lam": lam}
+            "ud": zero_m, "lam": lam, "u_c": zero_m, "R_c": 0.0}
+    # ---- Simplex (Seto et al. 1998): the LQR backup is applied until the learned actor is certified
+    th_b = S.backup_weights()
+    simplex = th_b is not None
+    held["mode"] = "backup" if simplex else "learned"
+    held["th_app"] = th_b if simplex else held["th_u"]
+    cert_tol = float(ctrl.certify_tol)
+    ev_backup: list = []
+    simplex_log: list = []            # (time, "learned" | "backup", reason)
     ev_L: list = []
     ev_v: list = []
     ev_sig: list = []
@@ -982,17 +1035,26 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         if continuous:
             Ga = np.zeros((2 * k, m))
             Ga[:k] = G
-            th_u = held["th_u"]
+            th_a = held["th_app"]
             if critic_actor:
-                v_hat = -(basis.input_features(X, Ga) @ th_u) / (2.0 * gamma1)
+                v_hat = -(basis.input_features(X, Ga) @ th_a) / (2.0 * gamma1)
             else:
-                v_hat = S.actor_features(X, Ga) @ th_u
+                v_hat = S.actor_features(X, Ga) @ th_a
             ud = ud_of(z) if ff else zero_m
             lv = lam_of(ud)
             u_hat = sat(v_hat, lv) + ud if ff else sat(v_hat, lv)
             R_hat = Rcost(v_hat, lv)
+            if th_a is held["th_u"]:
+                u_c, R_c = u_hat, R_hat
+            else:  # Simplex backup applied: the critic still evaluates the learned actor
+                th_l = held["th_u"]
+                v_c = (-(basis.input_features(X, Ga) @ th_l) / (2.0 * gamma1) if critic_actor
+                       else S.actor_features(X, Ga) @ th_l)
+                u_c = sat(v_c, lv) + ud if ff else sat(v_c, lv)
+                R_c = Rcost(v_c, lv)
         else:
             v_hat, u_hat, R_hat = held["v"], held["u"], held["R"]
+            u_c, R_c = held["u_c"], held["R_c"]
             ud, lv = held["ud"], held["lam"]
         if continuous:
             v_base = v_hat
@@ -1012,13 +1074,13 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         out[i_s] = sdot
         out[i_z] = hz
         th = y[i_th]
-        Xd = np.concatenate((F + G @ u_hat - zsd, zsd))
+        Xd = np.concatenate((F + G @ u_c - zsd, zsd))
         if quad:
             XI, XJ = X[BI], X[BJ]
             om = XI * Xd[BJ] + XJ * Xd[BI] - gamma * (XI * XJ)
         else:
             om = basis.omega(X, Xd, gamma)
-        ec = float(th @ om) + eQe + R_hat
+        ec = float(th @ om) + eQe + R_c
         if ext:
             if eng.phase == "vi":
                 out[i_th] = eng.rates_vi(X, th)
@@ -1130,14 +1192,24 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 th_u = th_u - (alpha_u / (1.0 + nrm)) * (Psi.T @ err)
             held["th_u"] = th_u
         held["X"] = X
+        if simplex:
+            simplex_switch(t, y, X, th_u, y[i_th])
+            ev_backup.append(held["mode"] == "backup")
+        th_a = held["th_app"] = th_b if held["mode"] == "backup" else th_u
         if not continuous:
-            v = S.actor_features(X) @ th_u
+            Psi_a = S.actor_features(X)
+            v = Psi_a @ th_a
             ud = ud_of(y[i_z]) if ff else zero_m
             lv = lam_of(ud)
             held["v"], held["R"], held["ud"], held["lam"] = v, Rcost(v, lv), ud, lv
             held["u"] = sat(v, lv) + ud if ff else sat(v, lv)
+            if th_a is th_u:
+                held["u_c"], held["R_c"] = held["u"], held["R"]
+            else:
+                v_c = Psi_a @ th_u
+                held["u_c"], held["R_c"] = (sat(v_c, lv) + ud if ff else sat(v_c, lv)), Rcost(v_c, lv)
             if sampling == "event":
-                held["L"], held["rho2"] = lipschitz_at(X, X[:k], held["R"], th_u)
+                held["L"], held["rho2"] = lipschitz_at(X, X[:k], held["R"], th_a)
             # safeguard: near a face, push back; exploration fades out before that
             v_app = v
             sig = 1.0
@@ -1160,6 +1232,43 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             ev_v.append(np.array(v_app, dtype=float))
             ev_sig.append(sig)
             ev_guard.append(bool(held["guard"]))
+
+    s_back = (s_guard - 2.0) if guard_on else 3.0
+
+    def certificate(X, th_u, th_c):
+        """(relative Bellman RMS of the actor, of the critic's greedy policy, max_i (delta_i / r_i))
+        at X and the extrapolation points: delta_i / r_i <= 1/2 is V' <= gamma V - r/2."""
+        Xp = np.concatenate([X[None], eng.points(X)], axis=0)
+        om_a, r_a, _, _ = eng.evaluate(Xp, th_u)
+        d_a = om_a @ th_c + r_a
+        om_g, r_g, _, _ = eng.evaluate(Xp, th_c, th_c, policy="critic")
+        d_g = om_g @ th_c + r_g
+        ra, rg = float(np.sqrt(np.mean(r_a * r_a))), float(np.sqrt(np.mean(r_g * r_g)))
+        if not (ra > 0 and rg > 0):
+            return math.inf, math.inf, math.inf
+        rel_a = float(np.sqrt(np.mean(d_a * d_a))) / ra
+        rel_g = float(np.sqrt(np.mean(d_g * d_g))) / rg
+        dec = float(np.max(d_a / np.maximum(r_a, 1e-12 * ra)))
+        return rel_a, rel_g, dec
+
+    def simplex_switch(t, y, X, th_u, th_c):
+        """Decide at a sample whether the learned actor or the LQR backup is applied."""
+        if not (np.all(np.isfinite(th_u)) and np.all(np.isfinite(th_c))):
+            ok_on = ok_keep = False
+            why = "non-finite weights"
+        else:
+            rel_a, rel_g, dec = certificate(X, th_u, th_c)
+            margin_ok = ident or sbar_max(y) < s_back
+            ok_on = margin_ok and rel_a <= cert_tol and rel_g <= cert_tol and dec <= 0.5
+            ok_keep = margin_ok and rel_a <= 2 * cert_tol and rel_g <= 2 * cert_tol and dec <= 1.0
+            why = (f"relative Bellman RMS {rel_a:.3g} (actor), {rel_g:.3g} (greedy), "
+                   f"max delta/r {dec:.3g}" + ("" if margin_ok else f", |s| >= {s_back:g}"))
+        if held["mode"] == "backup" and ok_on:
+            held["mode"] = "learned"
+            simplex_log.append((float(t), "learned", why))
+        elif held["mode"] == "learned" and not ok_keep:
+            held["mode"] = "backup"
+            simplex_log.append((float(t), "backup", why))
 
     def diverged(msg, t, y):
         x_last = T.to_x(y[i_s]) if np.all(np.isfinite(y[i_s])) else None
@@ -1343,6 +1452,16 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     if n_dwell:
         notes.append(f"{n_dwell} events were delayed to the minimum dwell time min_dwell = {dwell:g} s "
                      "(the triggering rule asked for faster sampling)")
+    ev_arr = np.asarray(events, dtype=float)
+    bk = np.asarray(ev_backup[:ev_arr.size], dtype=bool) if simplex else np.zeros(ev_arr.size, bool)
+    t_last = float(rec_t[-1])
+    backup_time = float(np.sum(np.diff(np.append(ev_arr[:bk.size], t_last))[bk])) if bk.size else 0.0
+    if simplex:
+        on = [t_ for t_, mode, _ in simplex_log if mode == "learned"]
+        notes.append(f"simplex: LQR backup applied for {backup_time:.4g} s of {t_last - t0:.4g} s; "
+                     + (f"learned actor certified at t = {on[0]:.4g}" if on else
+                        "the learned actor was never certified")
+                     + (f", {len(simplex_log)} switches" if len(simplex_log) > 1 else ""))
     if n_guard[0]:
         notes.append(f"safeguard: {n_guard[0]} samples near a face (|s_i| >= {s_guard:g}) held the "
                      "push-back input instead of the actor's")
@@ -1381,4 +1500,6 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         critic_law=S.law if learning else "frozen", bellman_rms=diag[:, 0], bellman_rms_relative=diag[:, 1],
         rank_condition=diag[:, 2], converged=converged, convergence_rule=rule,
         extrapolation_points=eng.N, extrapolation_radius=eng.radius,
-        tracking="feedforward" if S.feedforward else "paper")
+        tracking="feedforward" if S.feedforward else "paper",
+        backup_active=bk, backup_time=backup_time,
+        simplex_switches=tuple((float(a), str(b), str(c)) for a, b, c in simplex_log))

@@ -306,6 +306,13 @@ class LearningResult:
         The radius of the extrapolation points (barrier coordinates).
     tracking : str
         ``"feedforward"`` (``u = u_d(z) + mu``, the cost on ``mu``) or ``"paper"``.
+    backup_active : ndarray (E,)
+        Whether the Simplex backup (the LQR warm-start policy) was applied from each event on
+        instead of the learned actor (all False without a backup).
+    backup_time : float
+        Seconds of the run with the backup applied.
+    simplex_switches : tuple of (time, mode, reason)
+        Every switch between the backup and the learned actor (``mode`` is the one switched to).
     """
 
     t: np.ndarray
@@ -347,6 +354,9 @@ class LearningResult:
     extrapolation_points: int = 0
     extrapolation_radius: float = 0.0
     tracking: str = ""
+    backup_active: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    backup_time: float = 0.0
+    simplex_switches: tuple = ()
 
     def __post_init__(self) -> None:
         def fail(what: str) -> ControllerError:

@@ -242,4 +242,7 @@ def _learning_diagnostics(res) -> dict | None:
             "bellman_rms_relative_final": last("bellman_rms_relative"),
             "rank_condition_min": float(rank.min()) if rank.size else None,
             "extrapolation_points": int(getattr(res, "extrapolation_points", 0)),
-            "extrapolation_radius": float(getattr(res, "extrapolation_radius", 0.0))}
+            "extrapolation_radius": float(getattr(res, "extrapolation_radius", 0.0)),
+            "backup_time": float(getattr(res, "backup_time", 0.0)),
+            "simplex_switches": [{"time": float(t), "to": str(m_), "why": str(w)}
+                                 for t, m_, w in getattr(res, "simplex_switches", ())]}

@@ -158,7 +158,9 @@ def test_feedforward_checks_the_bound_and_the_residual():
 
 # ---------------------------------------------------------------- 4. parameters
 @pytest.mark.parametrize("kwargs, msg", [
-    (dict(critic_law="rls"), r"critic_law must be one of \['extrapolation', 'gradient'\], got 'rls'"),
+    (dict(critic_law="rls"), r"critic_law must be one of \['extrapolation', 'gradient', 'auto'\], got 'rls'"),
+    (dict(backup="pid"), r"backup must be one of \['auto', 'lqr', 'none'\], got 'pid'"),
+    (dict(certify_tol=1.5), r"certify_tol must be in \(0, 1\), got 1.5"),
     (dict(tracking="ff"), r"tracking must be one of \['auto', 'feedforward', 'paper'\], got 'ff'"),
     (dict(extrapolation={"points": 0}), r"extrapolation.points must be an integer in \[1, 100000\]"),
     (dict(extrapolation={"radius": "big"}), r"extrapolation.radius must be a finite number > 0 or 'auto'"),
@@ -190,3 +192,52 @@ def test_learning_diagnostics_reach_the_report_and_the_plot():
     assert d["bellman_rms_relative_final"] < 1e-6 and d["rank_condition_min"] > 0
     assert "within 1%" in d["convergence_rule"] and d["extrapolation_points"] == 20
     assert _learning_diagnostics(object()) is None  # a controller without a critic law
+
+
+# ---------------------------------------------------------------- 6. Simplex backup (learning from random safely)
+def _regulate(init, backup, duration, seed=0):
+    """The paper plant regulated to 0 in the +-30 box with the paper's Q = 800, no exploration: from
+    random weights its open-loop instability (x2' ~ 4 x2) reaches the face in about 2 s."""
+    prob = TrackingProblem(get_model("paper"), Reference.constant([0.0, 0.0]), Polytope.box([-30, -30], [30, 30]))
+    ctrl = BarrierActorCritic(Q=800.0, init=init, seed=seed, exploration=None, backup=backup)
+    return ctrl, ctrl.learn(prob, np.array([1.0, -1.0]), duration)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_simplex_backup_keeps_random_init_safe_while_the_critic_learns(seed):
+    """With the LQR backup applied until the learned actor is certified, the run stays inside; the
+    critic (extrapolation law, chosen by critic_law auto) learns off-policy from its random start to
+    LQR-like weights (measured 0.1-0.2 relative; the LQR weights are not the exact answer of the
+    saturated barrier problem) and the learned actor takes over (measured at 6.3-6.5 s)."""
+    ctrl, res = _regulate("random", "auto", 12.0, seed)
+    assert res.stop_reason == "duration" and res.critic_law == "extrapolation"
+    switches = [(t, m) for t, m, _ in res.simplex_switches]
+    assert switches and switches[0][1] == "learned" and 1.0 < switches[0][0] < 11.0
+    assert res.backup_active[0] and not res.backup_active[-1]
+    assert 1.0 < res.backup_time < 11.0
+    assert any("simplex: LQR backup applied for" in n and "certified at" in n for n in res.notes)
+    S = ctrl._S
+    lqr_c, _, _ = S.lqr_weights(np.random.default_rng(0))
+    start, final = res.critic_history[0], res.critic_weights
+    assert np.linalg.norm(start - lqr_c) > 0.9 * np.linalg.norm(lqr_c)      # the start is far off
+    assert np.linalg.norm(final - lqr_c) < 0.35 * np.linalg.norm(lqr_c)     # it learned the answer's shape
+    assert res.tracking_error[-1] < 0.05
+    # the deployed learned policy needs no backup here (it stays certified)
+    dep = ctrl.run(ctrl.problem_, res.x_final, 5.0, t0=res.t_final)
+    assert dep.stop_reason == "duration" and dep.tracking_error[-1] < 0.05
+
+
+def test_paper_example_from_random_weights_is_satisfied_with_the_backup():
+    """missions/paper_example.yaml with init: random (two seeds here; bench/simplex.py runs 0-9):
+    satisfied with the default backup, a safety violation without it."""
+    import ltlplan
+
+    for seed in (0, 3):
+        res = ltlplan.run("missions/paper_example.yaml", seed=seed, plots=False,
+                          overrides={"controller.params.init": "random"})
+        assert res.satisfied, res.verdict
+        seg = res.segments[0].result
+        assert seg.backup_time > 0 and seg.backup_active[0]
+    res = ltlplan.run("missions/paper_example.yaml", seed=0, plots=False,
+                      overrides={"controller.params.init": "random", "controller.params.backup": "none"})
+    assert not res.satisfied and "safety violation" in res.verdict

@@ -141,7 +141,8 @@ def _realised_slopes(ctrl, prob, res):
         i1 = int(np.searchsorted(res.t, ev[j + 1])) if j + 1 < len(ev) else len(res.t) - 1
         if j + 1 < len(ev) and ev[j + 1] - ev[j] <= ctrl.min_dwell * 1.001:
             continue  # delayed by the dwell: the trigger did not place this event
-        th = res.actor_history[i0]
+        # the applied actor: the Simplex backup's (LQR) weights while it is active, else the learned ones
+        th = S.backup_weights() if res.backup_active.size and res.backup_active[j] else res.actor_history[i0]
         vh = S.actor_v(X[i0], th)
         for i in range(i0 + 1, i1 + 1):
             d = np.linalg.norm(X[i] - X[i0])
