@@ -51,11 +51,10 @@ def iter_text(a: Automaton) -> Iterator[str]:
     """
     yield from _summary(a)
     yield "state  accepting  edges"
-    lits = a._literals("text")
-    text_of = a._text_of
     accepting = a.accepting
+    labels = a._labels
     for q in a.states:
-        edges = "   ".join([f"-> {s} [{text_of(cubes, lits)}]" for s, cubes in a._compute_edges(q)])
+        edges = "   ".join([f"-> {s} [{g}]" for s, g in labels(q, "text")])
         yield f"{q:<6} {'yes' if q in accepting else 'no':<10} {edges}"
 
 

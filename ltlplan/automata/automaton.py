@@ -312,6 +312,61 @@ class Automaton:
         return [(t, cubes if len(cubes) == 1 else self._merge(cubes))
                 for t, cubes in groups.items()]
 
+    def _paths(self, state: int, pieces: list[str]) -> dict[int, list[str]]:
+        """Each target of ``state`` -> its paths in the diagram, each written as the
+        concatenation of ``pieces[code]`` along the path (in the order of
+        :meth:`_compute_edges`).  The writers use it to build a guard's text while walking,
+        one string concatenation per diagram node, instead of joining literals per edge."""
+        nodes = self._nodes
+        groups: dict[int, list[str]] = {}
+        root = self._roots[state]
+        if len(self._order) < 400:  # a path tests each atom at most once: recursion is safe
+            def walk(r: int, text: str) -> None:
+                if r < 0:
+                    g = groups.get(~r)
+                    if g is None:
+                        groups[~r] = [text]
+                    else:
+                        g.append(text)
+                    return
+                level, lo, hi = nodes[r]
+                walk(lo, text + pieces[2 * level])
+                walk(hi, text + pieces[2 * level + 1])
+
+            walk(root, "")
+        else:
+            stack = [(root, "")]
+            while stack:
+                r, text = stack.pop()
+                if r < 0:
+                    groups.setdefault(~r, []).append(text)
+                    continue
+                level, lo, hi = nodes[r]
+                stack.append((hi, text + pieces[2 * level + 1]))
+                stack.append((lo, text + pieces[2 * level]))
+        return groups
+
+    def _labels(self, state: int, style: str) -> Iterator[tuple[int, str]]:
+        """``(target, guard text)`` of the edges of ``state`` in the order of
+        :meth:`_compute_edges`; ``style`` ``"text"`` (``p & !q``, as :meth:`label`) or
+        ``"hoa"`` (``0&!1``).  A target reached by one path gets the path's literals as
+        the walk joined them; the others their merged cover."""
+        key = ("pieces", style)
+        pieces = self._cache.get(key)
+        if pieces is None:
+            sep = " & " if style == "text" else "&"
+            pieces = self._cache[key] = [sep + x for x in self._literals(style)]
+        cut, true = (3, "true") if style == "text" else (1, "t")
+        edges = None
+        for t, paths in self._paths(state, pieces).items():
+            if len(paths) == 1:
+                yield t, paths[0][cut:] if paths[0] else true
+            else:
+                if edges is None:
+                    edges = dict(self._compute_edges(state))
+                lits = self._literals(style)
+                yield t, (self._text_of if style == "text" else self._hoa_of)(edges[t], lits)
+
     def _merge(self, cubes: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
         """The irredundant cover of a union of disjoint path cubes, sorted."""
         b = self._bdd()
@@ -547,16 +602,14 @@ class Automaton:
             yield ("properties: trans-labels explicit-labels state-acc deterministic"
                    + (" complete" if complete else ""))
         yield "--BODY--"
-        lits = self._literals("hoa")
-        hoa_of = self._hoa_of
+        labels = self._labels
         for q in keep:
             mark = " {0}" if (self.prefixes == "good" and q in self.accepting) else ""
             block = [f'State: {index[q]} "q{q}"{mark}']
             if len(keep) == self.num_states:  # every state kept, numbers unchanged
-                block += [f"[{hoa_of(cubes, lits)}] {s}" for s, cubes in self._compute_edges(q)]
+                block += [f"[{g}] {s}" for s, g in labels(q, "hoa")]
             else:
-                block += [f"[{hoa_of(cubes, lits)}] {index[s]}"
-                          for s, cubes in self._compute_edges(q) if s in index]
+                block += [f"[{g}] {index[s]}" for s, g in labels(q, "hoa") if s in index]
             yield "\n".join(block)  # one state per piece: fewer, larger writes
         yield "--END--"
 
@@ -589,12 +642,10 @@ class Automaton:
         for q in self.states:
             extra = ", shape=doublecircle" if q in self.accepting else ""
             yield f'  {q} [label="{q}"{extra}];'
-        lits = self._literals("text")
-        text_of = self._text_of
+        labels = self._labels
         quote = _quote
         for q in self.states:
-            yield "\n".join([f"  {q} -> {s} [label={quote(text_of(cubes, lits))}];"
-                             for s, cubes in self._compute_edges(q)])
+            yield "\n".join([f"  {q} -> {s} [label={quote(g)}];" for s, g in labels(q, "text")])
         yield "}"
 
     def _state_dict(self, q: int, edges, text_lits: list[str], json_lits: list[str]) -> dict:
@@ -656,14 +707,34 @@ class Automaton:
         tl = self._literals("text")
         jl = [_quote(x) for x in self._literals("json")]
         text_of, quote, accepting = self._text_of, _quote, self.accepting
+        # atoms written as themselves in a guard and in JSON (identifiers: every parsed
+        # formula's): a path's cube is written as its JSON list while the diagram is walked,
+        # and its guard text is that list with `", "` read as ` & `
+        plain = all(_atom_text(x) == x for x in self._order)
+        pieces = [", " + x for x in jl]
         last = self.num_states - 1
         for q in self.states:
-            edges = ", ".join([
-                f'{{"to": {s}, "guard": {quote(text_of(cubes, tl))}, "cubes": ['
-                + ", ".join(["[" + ", ".join(map(jl.__getitem__, cube)) + "]" for cube in cubes])
-                + "]}" for s, cubes in self._compute_edges(q)])
+            records = []
+            merged = None
+            for s, paths in (self._paths(q, pieces).items() if plain else ()):
+                if len(paths) == 1:
+                    p = paths[0]
+                    guard = p[3:-1].replace('", "', " & ") if p else "true"
+                    records.append(f'{{"to": {s}, "guard": "{guard}", "cubes": [[{p[2:]}]]}}')
+                    continue
+                if merged is None:
+                    merged = dict(self._compute_edges(q))
+                cubes = merged[s]
+                records.append(f'{{"to": {s}, "guard": {quote(text_of(cubes, tl))}, "cubes": ['
+                               + ", ".join(["[" + ", ".join(map(jl.__getitem__, cube)) + "]"
+                                            for cube in cubes]) + "]}")
+            if not plain:
+                records = [f'{{"to": {s}, "guard": {quote(text_of(cubes, tl))}, "cubes": ['
+                           + ", ".join(["[" + ", ".join(map(jl.__getitem__, cube)) + "]"
+                                        for cube in cubes]) + "]}"
+                           for s, cubes in self._compute_edges(q)]
             line = (f'    {{"id": {q}, "accepting": {"true" if q in accepting else "false"}, '
-                    f'"edges": [{edges}]}}')
+                    f'"edges": [{", ".join(records)}]}}')
             yield line if q == last else line + ","
         yield "  ]"
         yield "}"

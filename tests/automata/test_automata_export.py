@@ -211,3 +211,39 @@ def test_streamed_writers_equal_the_documents(text):
             g = a.guard(q, s)
             for letter in letters:
                 assert holds_ltlf(g, [letter]) == (a.step(q, letter) == s)
+
+
+@pytest.mark.parametrize("text", ["F (a & b) & F(c | d)", "(a | b) U (c & !d)",
+                                  "F p1 & F p2 & F p10 & (p3 U \"x > 3\")", "F(p1 & X(p2 | \"a b\"))"])
+def test_streamed_guards_are_the_edge_covers(text):
+    """The writers build single-path guards while walking the diagram and merge the others:
+    every format's guard of every edge is the text of the edge's cover, computed per edge."""
+    import json as _json
+
+    from ltlplan.automata._cli import iter_text
+
+    a = translate(text)  # the first two have targets reached by several paths (merged covers)
+    tl, hl = a._literals("text"), a._literals("hoa")
+    want = {(q, s): cubes for q in a.states for s, cubes in a._compute_edges(q)}
+    # json: guard text and cubes
+    doc = _json.loads("\n".join(a.iter_json()))
+    got = {(st["id"], e["to"]): e for st in doc["states"] for e in st["edges"]}
+    assert set(got) == set(want)
+    for (q, s), cubes in want.items():
+        assert got[q, s]["guard"] == a._text_of(cubes, tl) == a.label(q, s)
+        assert got[q, s]["cubes"] == [[a._literals("json")[c] for c in cube] for cube in cubes]
+    # hoa: "[guard] target" lines under each state
+    hoa_edges, q = {}, None
+    for line in "\n".join(a.iter_hoa()).splitlines():
+        if line.startswith("State: "):
+            q = int(line.split()[1])
+        elif line.startswith("[") and q is not None:
+            guard, target = line[1:].rsplit("] ", 1)
+            hoa_edges[q, int(target)] = guard
+    assert hoa_edges == {k: a._hoa_of(c, hl) for k, c in want.items()}
+    # text table: "-> s [guard]" after each state number
+    rows = list(iter_text(a))
+    for q in a.states:
+        row = next(r for r in rows if r.split(" ", 1)[0] == str(q) and "->" in r)
+        edges = dict((int(t), g) for t, g in re.findall(r"-> (\d+) \[(.*?)\](?=   ->|$)", row))
+        assert edges == {s: a._text_of(c, tl) for (p, s), c in want.items() if p == q}
