@@ -196,6 +196,33 @@ def _check_trigger_scale(lam: Any, L: Any, gamma1: Any) -> None:
         raise err
 
 
+def _check_known_weights(kw: Any) -> None:
+    """``known_weights``: None, a non-empty mapping label -> finite number, or a non-empty
+    sequence of finite numbers."""
+    if kw is None:
+        return
+    if isinstance(kw, Mapping):
+        if not kw:
+            raise ControllerError("known_weights must not be empty (a mapping basis label -> value)")
+        for key, v in kw.items():
+            if not isinstance(key, str):
+                raise ControllerError(f"known_weights: keys must be basis labels (strings) such as "
+                                      f"'e_x1^2', got {key!r}")
+            if not (_is_real(v) and math.isfinite(v)):
+                raise ControllerError(f"known_weights[{key!r}] must be a finite number, got {v!r}")
+        return
+    if isinstance(kw, (str, bytes)):
+        raise ControllerError(f"known_weights must be a mapping basis label -> value or a list of "
+                              f"numbers, got {kw!r}")
+    try:
+        arr = np.asarray(kw, dtype=float)
+    except (TypeError, ValueError):
+        raise ControllerError(f"known_weights must be a mapping basis label -> value or a list of "
+                              f"numbers, got {kw!r}") from None
+    if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+        raise ControllerError(f"known_weights must be a non-empty flat list of finite numbers, got {kw!r}")
+
+
 def _is_real(v: Any) -> bool:
     return isinstance(v, numbers.Real) and not isinstance(v, bool)
 
@@ -354,6 +381,11 @@ class BarrierActorCritic(ParamsMixin):
         ``"none"`` for ``init: lqr`` (the actor starts as the backup).
     certify_tol : float
         The relative Bellman-error tolerance of the certification, in ``(0, 1)``.
+    known_weights : mapping, sequence or None
+        A known answer for the critic weights, drawn dashed in ``critic.png`` (not used by the
+        learning): a mapping from basis label to value (e.g. ``{"e_x1^2": 0.5, "e_x2^2": 1.0}``;
+        drawn on every segment whose basis has that label) or a list in the basis order (drawn
+        on the segments whose basis has that many weights).
     exploration : dict, Exploration or None
         Probing signal during ``learn`` (keys ``amplitude``, ``frequencies``, ``until``, ``seed``).
     sampling : "event", "continuous" or "periodic"
@@ -407,7 +439,7 @@ class BarrierActorCritic(ParamsMixin):
                  min_dwell: float = 1e-3, rtol: float = 1e-5, atol: float = 1e-8,
                  max_step: float = 0.2, s_max: float = 30.0, seed: int = 0,
                  lipschitz_safety: float = 1.5, safety_guard: float | None = 5.0,
-                 backup: str = "auto", certify_tol: float = 0.1) -> None:
+                 backup: str = "auto", certify_tol: float = 0.1, known_weights: Any = None) -> None:
         self.Q = Q
         self.input_bound = input_bound
         self.discount = discount
@@ -436,6 +468,7 @@ class BarrierActorCritic(ParamsMixin):
         self.safety_guard = safety_guard
         self.backup = backup
         self.certify_tol = certify_tol
+        self.known_weights = known_weights
 
     # ------------------------------------------------------------------ validation
     def check_params(self) -> None:
@@ -509,6 +542,7 @@ class BarrierActorCritic(ParamsMixin):
         ct = self.certify_tol
         if not (_is_real(ct) and 0 < ct < 1):
             raise ControllerError(f"certify_tol must be in (0, 1), got {ct!r}")
+        _check_known_weights(self.known_weights)
         if self.critic_law not in CRITIC_LAWS + ("auto",):
             raise ControllerError(f"critic_law must be one of {list(CRITIC_LAWS + ('auto',))}, "
                                   f"got {self.critic_law!r}")

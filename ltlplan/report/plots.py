@@ -30,7 +30,7 @@ import math
 import shutil
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -498,19 +498,50 @@ def plot_control(result):
     return fig
 
 
+def _known_lines(known, segs) -> list[tuple[int, float, float, float]]:
+    """``(weight index, value, t0, t1)`` of the known answer on each segment: a mapping is matched
+    by basis label, a list by size (the whole time axis when no segment has that size)."""
+    out: list[tuple[int, float, float, float]] = []
+    if isinstance(known, Mapping):
+        for s in segs:
+            t = np.asarray(s.critic_t, dtype=float)
+            for i, lab in enumerate(s.basis_labels):
+                if lab in known:
+                    out.append((i, float(known[lab]), float(t[0]), float(t[-1])))
+        return out
+    w = np.asarray(known, dtype=float).ravel()
+    for s in segs:
+        if s.critic_history.shape[1] == w.size:
+            t = np.asarray(s.critic_t, dtype=float)
+            out.extend((i, float(v), float(t[0]), float(t[-1])) for i, v in enumerate(w))
+    if not out:
+        out = [(i, float(v), math.nan, math.nan) for i, v in enumerate(w)]
+    return out
+
+
 def plot_critic(result, known_weights=None):
-    """Critic weights over time (top; ``known_weights``, when given, drawn dashed), their change
+    """Critic weights over time (top; a known answer, when given, drawn dashed), their change
     since each segment's start (middle), and the relative Bellman-error RMS over the
-    extrapolation points with each segment's ``converged`` flag (bottom)."""
+    extrapolation points with each segment's ``converged`` flag (bottom).
+
+    ``known_weights``: a list in the basis order or a mapping basis label -> value; by default
+    the mission's ``controller.params.known_weights`` (when it has one)."""
     import matplotlib
 
     segs = [s for s in _segments(result) if s.critic_history is not None and s.critic_t is not None]
     fig = _figure(10, 8.5)
     ax, ax2, ax3 = fig.subplots(3, 1, sharex=True)
+    if known_weights is None:
+        ctrl = getattr(getattr(result, "mission", None), "controller", None)
+        known_weights = (getattr(ctrl, "params", None) or {}).get("known_weights")
     if known_weights is not None:
         cm = matplotlib.colormaps["tab20"]
-        for i, w in enumerate(np.asarray(known_weights, dtype=float).ravel()):
-            ax.axhline(w, color=cm(i % 20), ls="--", lw=0.8, label="known answer" if i == 0 else None)
+        for j, (i, w, a, b) in enumerate(_known_lines(known_weights, segs)):
+            lab = "known answer" if j == 0 else None
+            if math.isnan(a):
+                ax.axhline(w, color=cm(i % 20), ls="--", lw=0.8, label=lab)
+            else:
+                ax.plot([a, b], [w, w], color=cm(i % 20), ls="--", lw=1.2, label=lab)
     for s in segs:
         r = s.result
         br = np.asarray(getattr(r, "bellman_rms_relative", ()), dtype=float) if r is not None else np.zeros(0)

@@ -241,3 +241,41 @@ def test_paper_example_from_random_weights_is_satisfied_with_the_backup():
     res = ltlplan.run("missions/paper_example.yaml", seed=0, plots=False,
                       overrides={"controller.params.init": "random", "controller.params.backup": "none"})
     assert not res.satisfied and "safety violation" in res.verdict
+
+
+# ---------------------------------------------------------------- 7. a known answer from the mission
+def test_known_weights_from_the_mission_are_drawn_in_critic_png(tmp_path):
+    """controller.params.known_weights (basis label -> value) reaches critic.png (dashed, per segment
+    whose basis has the label); bad values are exit 2 with file:line:column."""
+    import subprocess
+    import sys
+
+    import ltlplan
+    from ltlplan.report.plots import plot_critic
+
+    res = ltlplan.run("missions/paper_example.yaml", plots=False,
+                      overrides={"controller.params.known_weights": {"e_x1^2": 354.5, "e_x2^2": 275.1}})
+    fig = plot_critic(res)
+    ax = fig.axes[0]
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    labs = [s.basis_labels for s in res.segments]
+    n_expected = sum(("e_x1^2" in b) + ("e_x2^2" in b) for b in labs)
+    assert n_expected >= 2 and len(dashed) == n_expected
+    assert sorted({float(ln.get_ydata()[0]) for ln in dashed}) == [275.1, 354.5]
+    assert any(h.get_label() == "known answer" for h in ax.get_legend().legend_handles)
+    # a list in the basis order is drawn on the segments of that size only
+    fig = plot_critic(res, known_weights=[1.0, 2.0, 3.0])
+    n3 = sum(1 for s in res.segments if s.critic_history is not None and s.critic_history.shape[1] == 3)
+    assert len([ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == "--"]) == 3 * n3
+    # bad input: where and what
+    text = open("missions/paper_example.yaml").read().replace(
+        "    init: lqr ", "    known_weights: {e_x1^2: oops}\n    init: lqr ", 1)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text)
+    line = text.splitlines().index("    known_weights: {e_x1^2: oops}") + 1
+    p = subprocess.run([sys.executable, "-m", "ltlplan", str(bad), "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2
+    assert f"bad.yaml:{line}:" in p.stderr and "known_weights['e_x1^2'] must be a finite number" in p.stderr
+    with pytest.raises(ControllerError, match="known_weights must be a non-empty flat list"):
+        BarrierActorCritic(known_weights=[[1.0], [2.0]]).check_params()
