@@ -7,12 +7,13 @@ letters counted in binary with AP 0 as the least significant bit), state labels
 (every edge of the state has the state's label), aliases (``Alias: @a 0 & 1``),
 comments (``/* ... */``), any Emerson-Lei acceptance condition over ``Inf``,
 ``Fin``, ``t``, ``f``, ``&``, ``|`` (Büchi, co-Büchi, generalised Büchi, Rabin,
-Streett, parity...), missing edges (an implicit rejecting sink) and headers we
+Streett, parity...) including negated sets (``Inf(!0)``: infinitely many transitions
+*outside* set 0; ``Fin(!0)``: finitely many), missing edges (an implicit rejecting sink) and headers we
 do not use (``tool:``, ``acc-name:``, ``properties:`` ...).  Refused with a
 :class:`~ltlplan.errors.HOAError` naming the line and column: several initial
 states, alternation (``&`` between targets or initial states), two edges of one
-state on the same letter (not deterministic), negated acceptance sets
-(``Inf(!0)``), undeclared states, APs, aliases or acceptance sets.
+state on the same letter (not deterministic), undeclared states, APs, aliases or
+acceptance sets.
 
 From the omega-automaton the DFA of its **good prefixes** is built (a finite word
 is good when every infinite continuation is accepted): a state is accepting when
@@ -21,7 +22,10 @@ be reached from it.  For each clause of the acceptance condition in conjunctive
 normal form (``Inf(a) | Fin(c) | ...``) a rejecting cycle avoids the clause's
 ``Inf`` sets and visits all its ``Fin`` sets; it exists exactly when a strongly
 connected component of the graph without the ``Inf`` edges contains an edge of
-every ``Fin`` set (one cycle in a component can use all of its edges).  The
+every ``Fin`` set (one cycle in a component can use all of its edges).  A negated
+set ``!k`` is the complement of set ``k`` among the transitions (state marks moved
+to the state's outgoing transitions first, as the specification defines it): it is
+read as one more set, holding every transition that is not in ``k``.  The
 **bad prefixes** (``prefixes="bad"``: no continuation is accepted) use the dual
 test on the disjunctive normal form.
 """
@@ -210,14 +214,15 @@ class _Parser:
         if tok.kind == "ident" and tok.text in ("Inf", "Fin"):
             self.i += 1
             self.take("punct", "(")
-            if self.tok.kind == "punct" and self.tok.text == "!":
-                raise self.fail(f"negated acceptance sets ({tok.text}(!...)) are not supported")
+            negated = self.tok.kind == "punct" and self.tok.text == "!"
+            if negated:
+                self.i += 1
             k = self.int_("an acceptance set")
             if k >= self.num_sets:
                 raise self.fail(f"acceptance set {k} is not declared (Acceptance: declares "
                                 f"{self.num_sets})")
             self.take("punct", ")")
-            return (tok.text, k)
+            return (tok.text, ~k if negated else k)  # ~k: the complement of set k
         raise self.fail(f"expected Inf(..), Fin(..), t, f or ( in the acceptance condition, found "
                         f"{tok.text or 'end of input'!r}")
 
@@ -383,6 +388,16 @@ def _cnf(acc: tuple) -> list[tuple[frozenset[int], frozenset[int]]] | None:
     return out
 
 
+def _negated_sets(acc: tuple) -> set[int]:
+    """The sets ``k`` that the condition uses negated (``Inf(!k)``, ``Fin(!k)``)."""
+    kind = acc[0]
+    if kind in ("Inf", "Fin"):
+        return {~acc[1]} if acc[1] < 0 else set()
+    if kind in ("&", "|"):
+        return set().union(*(_negated_sets(p) for p in acc[1]))
+    return set()
+
+
 def _dual(acc: tuple) -> tuple:
     """The negated condition (``Inf`` <-> ``Fin``, ``&`` <-> ``|``)."""
     kind = acc[0]
@@ -499,6 +514,9 @@ def read_hoa(text: str, prefixes: str = "good") -> dict:
     edges.append((sink, sink, frozenset()))
     N = n + 1
     acc = doc["acceptance"]
+    negated = _negated_sets(acc)
+    if negated:  # the complement of set k is the set ~k (a negative index)
+        edges = [(s, t, m | {~k for k in negated if k not in m}) for s, t, m in edges]
     if prefixes == "good":
         # not good: the sink, or a cycle that violates a clause of the condition, is reachable
         marked = {sink}

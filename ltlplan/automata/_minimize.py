@@ -29,29 +29,7 @@ def refine(nodes, roots, block: list[int]) -> list[int]:
         big = [qs for qs in members.values() if len(qs) > 1]
         if not big:
             return block
-        memo: dict[int, int] = {}
-        uniq: dict[tuple[int, int, int], int] = {}
-
-        def sig(r: int) -> int:
-            if r < 0:
-                return -1 - block[~r]
-            hit = memo.get(r)
-            if hit is not None:
-                return hit
-            level, lo, hi = nodes[r]
-            a, c = sig(lo), sig(hi)
-            if a == c:
-                res = a
-            else:
-                key = (level, a, c)
-                found = uniq.get(key)
-                if found is None:
-                    res = uniq[key] = len(uniq)
-                else:
-                    res = found
-            memo[r] = res
-            return res
-
+        sig = _by_blocks(nodes, block, [])
         next_id = max(block) + 1
         new_block = list(block)
         changed = False
@@ -72,16 +50,15 @@ def refine(nodes, roots, block: list[int]) -> list[int]:
         block = new_block
 
 
-def quotient(nodes, roots, block: list[int], acc: list[bool]):
-    """Minimal automaton: BFS-numbered states, canonical shared diagram, accepting set."""
-    rep: dict[int, int] = {}
-    for q, bl in enumerate(block):
-        rep.setdefault(bl, q)
+def _by_blocks(nodes, block: list[int], out: list[tuple[int, int, int]]):
+    """``sig(r)``: the diagram ``r`` with each leaf state ``q`` replaced by the leaf
+    ``~block[q]``, reduced and hash-consed into ``out`` (nodes ``(level, lo, hi)``), so
+    that two states have equal signatures exactly when their successors by letter fall
+    in the same blocks."""
     memo: dict[int, int] = {}
     uniq: dict[tuple[int, int, int], int] = {}
-    qnodes: list[tuple[int, int, int]] = []
 
-    def sig(r: int) -> int:  # diagram with leaves ~block
+    def sig(r: int) -> int:
         if r < 0:
             return ~block[~r]
         hit = memo.get(r)
@@ -95,13 +72,32 @@ def quotient(nodes, roots, block: list[int], acc: list[bool]):
             key = (level, a, c)
             found = uniq.get(key)
             if found is None:
-                found = uniq[key] = len(qnodes)
-                qnodes.append(key)
+                found = uniq[key] = len(out)
+                out.append(key)
             res = found
         memo[r] = res
         return res
 
-    qroot = {bl: sig(roots[q]) for bl, q in rep.items()}
+    return sig
+
+
+def quotient(nodes, roots, block: list[int], acc: list[bool]):
+    """Minimal automaton: BFS-numbered states, canonical shared diagram, accepting set."""
+    rep: dict[int, int] = {}
+    for q, bl in enumerate(block):
+        rep.setdefault(bl, q)
+    qnodes: list[tuple[int, int, int]] = []
+    sig = _by_blocks(nodes, block, qnodes)
+    # only the blocks reachable from the initial one (an HOA automaton may have states
+    # that its initial state does not reach): their diagrams use no other block
+    qroot: dict[int, int] = {}
+
+    def root_of(bl: int) -> int:
+        r = qroot.get(bl)
+        if r is None:
+            r = qroot[bl] = sig(roots[rep[bl]])
+        return r
+
     # BFS numbering from the initial block; the successors of a block in the order of
     # their first appearance depth-first, low branch first (= by smallest letter)
     leaves_memo: dict[int, tuple[int, ...]] = {}
@@ -120,7 +116,7 @@ def quotient(nodes, roots, block: list[int], acc: list[bool]):
     order = [block[0]]
     i = 0
     while i < len(order):
-        for bl in leaves(qroot[order[i]]):
+        for bl in leaves(root_of(order[i])):
             if bl not in number:
                 number[bl] = len(order)
                 order.append(bl)

@@ -780,9 +780,9 @@ class Automaton:
         """The DFA of the good (or bad) prefixes of a deterministic HOA automaton.
 
         Reads what Spot and Owl write for deterministic automata (HOA v1): state- or
-        transition-based acceptance marks, any ``Inf``/``Fin`` acceptance condition,
-        explicit or implicit labels, state labels, aliases ``@a``, comments, missing
-        edges (rejecting).  A finite word is accepted (``prefixes="good"``) when every
+        transition-based acceptance marks, any ``Inf``/``Fin`` acceptance condition
+        (negated sets ``Inf(!k)``, ``Fin(!k)`` too), explicit or implicit labels, state
+        labels, aliases ``@a``, comments, missing edges (rejecting).  A finite word is accepted (``prefixes="good"``) when every
         infinite continuation is accepted by the HOA automaton; with ``prefixes="bad"``
         when none is.  The result is complete and minimal, numbered like
         :func:`ltlplan.translate`'s; :attr:`formula` is the HOA ``name:`` when it parses
