@@ -26,27 +26,49 @@ from .errors import LtlplanError, OutputError
 from .mission.overrides import parse_override
 
 __all__ = ["register", "handle", "parse_override", "ProgressLine", "check_output_folder",
-           "load_with_overrides"]
+           "load_with_overrides", "add_output_command"]
+
+
+def add_output_command(subparsers, name: str, *, help: str, description: str, exit_codes: str,
+                       input_name: str, input_metavar: str, input_help: str,
+                       out_default: str) -> argparse.ArgumentParser:
+    """A sub-command that reads one input file and writes an output folder (``run``, ``sweep``):
+    the input, ``--out DIR`` and ``--no-plots``; ``exit_codes`` ends the help text.
+
+    Examples
+    --------
+    >>> p = argparse.ArgumentParser(prog="ltlplan"); sub = p.add_subparsers()
+    >>> q = add_output_command(sub, "go", help="h", description="d", exit_codes="0 ok",
+    ...                        input_name="thing", input_metavar="T.yaml", input_help="t",
+    ...                        out_default="thing")
+    >>> a = p.parse_args(["go", "x.yaml", "--out", "o", "--no-plots"])
+    >>> a.thing, a.out, a.no_plots, q.epilog
+    ('x.yaml', 'o', True, 'exit codes: 0 ok')
+    """
+    p = subparsers.add_parser(name, help=help, description=description, epilog=f"exit codes: {exit_codes}")
+    p.add_argument(input_name, metavar=input_metavar, help=input_help)
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help=f"output folder (default: ltlplan-out/<{out_default} name>/)")
+    p.add_argument("--no-plots", action="store_true", help="do not draw the PNG plots")
+    return p
 
 
 def register(subparsers) -> None:
     """Add the ``run`` sub-command."""
-    p = subparsers.add_parser(
-        "run", help="run a mission: plan, learn and track stage by stage, monitor, report",
+    p = add_output_command(
+        subparsers, "run", help="run a mission: plan, learn and track stage by stage, monitor, report",
         description=("Plan the mission, run it stage by stage with its controller while both "
                      "automata read the observed letters, keep it running for the hold time "
                      "after the co-safe part is satisfied, and write the report and plots."),
-        epilog=("exit codes: 0 satisfied, 1 ran but not satisfied (violation, time-out), "
-                "2 bad input, 130 interrupted (the output folder then has a report with "
-                "\"complete\": false)"))
-    p.add_argument("mission", metavar="MISSION.yaml", help="the mission file")
-    p.add_argument("--out", metavar="DIR", default=None,
-                   help="output folder (default: ltlplan-out/<mission name>/)")
+        exit_codes=("0 satisfied, 1 ran but not satisfied (violation, time-out), "
+                    "2 bad input, 130 interrupted (the output folder then has a report with "
+                    "\"complete\": false)"),
+        input_name="mission", input_metavar="MISSION.yaml", input_help="the mission file",
+        out_default="mission")
     p.add_argument("--seed", type=int, default=None,
                    help="seed of the controller's random numbers (an integer >= 0)")
     p.add_argument("--plan-only", action="store_true",
                    help="plan and write plan.json and the automata, do not run")
-    p.add_argument("--no-plots", action="store_true", help="do not draw the PNG plots")
     p.add_argument("--quiet", "-q", action="store_true",
                    help="no progress display and no table: print the verdict only")
     p.add_argument("--json", action="store_true",

@@ -25,24 +25,25 @@ __all__ = ["register", "handle", "ProgressBar"]
 
 def register(subparsers) -> None:
     """Add the ``sweep`` sub-command."""
-    p = subparsers.add_parser(
-        "sweep", help="run a campaign: one mission over many initial states, seeds and parameters (Dask)",
+    from .._run_cli import add_output_command
+
+    p = add_output_command(
+        subparsers, "sweep",
+        help="run a campaign: one mission over many initial states, seeds and parameters (Dask)",
         description=("Run every run of a campaign file on Dask (by default a local cluster with "
                      "one worker process per core, started and stopped here), append a row per "
                      "run to runs.csv as runs finish, and write summary.json and the plots."),
-        epilog=("exit codes: 0 every run satisfied, 1 some run not satisfied, 2 bad input "
-                "(campaign or mission file), 130 interrupted (runs.csv holds the finished runs; "
-                "--resume continues)"))
-    p.add_argument("campaign", metavar="CAMPAIGN.yaml", help="the campaign file")
-    p.add_argument("--out", metavar="DIR", default=None,
-                   help="output folder (default: ltlplan-out/<campaign name>/)")
+        exit_codes=("0 every run satisfied, 1 some run not satisfied, 2 bad input "
+                    "(campaign or mission file), 130 interrupted (runs.csv holds the finished runs; "
+                    "--resume continues)"),
+        input_name="campaign", input_metavar="CAMPAIGN.yaml", input_help="the campaign file",
+        out_default="campaign")
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="worker processes of the local cluster (default: the number of cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="use an existing Dask cluster, e.g. tcp://10.0.0.5:8786 (left running)")
     p.add_argument("--resume", action="store_true",
                    help="keep the runs already in DIR/runs.csv and run only the others")
-    p.add_argument("--no-plots", action="store_true", help="do not draw the PNG plots")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no summary table")
     p.set_defaults(handler=handle)
 

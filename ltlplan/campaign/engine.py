@@ -90,50 +90,6 @@ class SweepInterrupted(KeyboardInterrupt):
 LOCK_NAME = ".ltlplan-sweep.lock"
 
 
-class _FolderLock:
-    """One sweep per output folder: a lock file with the pid and host (a stale one is taken over)."""
-
-    def __init__(self, out: Path) -> None:
-        self.path = out / LOCK_NAME
-        self.held = False
-
-    def __enter__(self) -> "_FolderLock":
-        import socket
-
-        from ..report.files import OutputFolderError, _alive, _read_lock
-
-        info = {"pid": os.getpid(), "host": socket.gethostname(),
-                "started": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())}
-        for _ in range(3):
-            try:
-                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                other = _read_lock(self.path)
-                if other is not None and _alive(other) and other.get("pid") != os.getpid():
-                    raise OutputFolderError(
-                        f"the output folder {self.path.parent} is being written by another ltlplan "
-                        f"sweep (pid {other.get('pid')} on {other.get('host')}, started "
-                        f"{other.get('started')}); wait for it to end or choose another --out") from None
-                try:
-                    os.unlink(self.path)
-                except FileNotFoundError:
-                    pass
-                continue
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(json.dumps(info) + "\n")
-            self.held = True
-            return self
-        raise OutputFolderError(f"cannot take the lock {self.path}")  # pragma: no cover
-
-    def __exit__(self, *exc) -> None:
-        if self.held:
-            try:
-                os.unlink(self.path)
-            except OSError:
-                pass
-            self.held = False
-
-
 def default_out_dir(campaign: Campaign) -> Path:
     """``ltlplan-out/<campaign name>/`` in the current directory."""
     name = "".join(c if (c.isalnum() or c in "-_.") else "_" for c in campaign.name) or "campaign"
@@ -230,12 +186,12 @@ def sweep(campaign: Campaign | str | os.PathLike, client: Any = None, *, out: st
     if not isinstance(campaign, Campaign):
         campaign = load_campaign(campaign)
     out_dir = Path(out) if out is not None else default_out_dir(campaign)
-    from ..report.files import refuse_inputs_as_outputs
+    from ..report.files import FolderLock, refuse_inputs_as_outputs
 
     refuse_inputs_as_outputs([out_dir] + [out_dir / n for n in OUTPUT_NAMES],
                              [campaign.path, campaign.mission_path])
     out_dir.mkdir(parents=True, exist_ok=True)
-    with _FolderLock(out_dir):
+    with FolderLock(out_dir / LOCK_NAME, "sweep"):  # one sweep per output folder
         return _sweep(campaign, client, out_dir, workers, scheduler, resume, progress, plots, window)
 
 

@@ -38,7 +38,7 @@ from ..errors import LtlplanError
 
 __all__ = ["OutputWriter", "write_outputs", "write_plan_outputs", "atomic_write_text",
            "atomic_write_bytes", "to_jsonable", "default_out_dir", "OutputFolderError",
-           "refuse_inputs_as_outputs", "LOCK_NAME", "OUTPUT_NAMES", "formula_text"]
+           "refuse_inputs_as_outputs", "FolderLock", "LOCK_NAME", "OUTPUT_NAMES", "formula_text"]
 
 #: the lock file of a folder being written
 LOCK_NAME = ".ltlplan.lock"
@@ -262,44 +262,17 @@ class OutputWriter:
         refuse_inputs_as_outputs([self.out] + [self.out / n for n in OUTPUT_NAMES], self.inputs,
                                  what="output")
         self.out.mkdir(parents=True, exist_ok=True)
-        import socket
-        import time as _time
-
-        info = {"pid": os.getpid(), "host": socket.gethostname(),
-                "started": _time.strftime("%Y-%m-%d %H:%M:%S UTC", _time.gmtime()),
-                "mission": str(self.inputs[0]) if self.inputs else None}
-        for _ in range(3):
-            try:
-                fd = os.open(self.lock_path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                other = _read_lock(self.lock_path)
-                if other is not None and _alive(other):
-                    raise OutputFolderError(
-                        f"the output folder {self.out} is being written by another ltlplan run "
-                        f"(pid {other.get('pid')} on {other.get('host')}, mission "
-                        f"{other.get('mission')}, started {other.get('started')}); wait for it to "
-                        "end or choose another --out") from None
-                try:  # a stale lock (its run was killed): take it over
-                    os.unlink(self.lock_path)
-                except FileNotFoundError:
-                    pass
-                continue
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(json.dumps(info) + "\n")
-            self._locked = True
-            break
-        else:  # pragma: no cover - three races lost in a row
-            raise OutputFolderError(f"could not lock the output folder {self.out}")
+        self._lock = FolderLock(self.lock_path, "run",
+                                mission=str(self.inputs[0]) if self.inputs else None)
+        self._lock.acquire()
+        self._locked = True
         self._clean()
 
     def release(self) -> None:
         """Give the folder's lock back (idempotent)."""
         if self._locked:
             self._locked = False
-            try:
-                os.unlink(self.lock_path)
-            except FileNotFoundError:
-                pass
+            self._lock.release()
 
     def _clean(self) -> None:
         """Remove what an earlier run left (its manifest, ltlplan's output names, temp files)."""
@@ -422,6 +395,91 @@ def _sha256(path: Path) -> str:
         for chunk in iter(lambda: fh.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
+
+
+class FolderLock:
+    """One writer per output folder: a lock file with the writer's pid, host and start time.
+
+    :meth:`acquire` creates the file exclusively; a lock left by a process that is gone (on
+    this host) is stale and taken over; one held by a live process (also this one) is refused
+    with :class:`OutputFolderError`, naming it.  Used by ``ltlplan run`` (``.ltlplan.lock``) and
+    ``ltlplan sweep`` (``.ltlplan-sweep.lock``).
+
+    Parameters
+    ----------
+    path : path
+        The lock file (its folder must exist).
+    what : str
+        What writes the folder, for the message (``"run"``, ``"sweep"``).
+    **details
+        More to record and show (e.g. ``mission=...``).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> with FolderLock(d / ".lock", "sweep"):
+    ...     try:
+    ...         FolderLock(d / ".lock", "sweep").acquire()
+    ...     except OutputFolderError as exc:
+    ...         print(str(exc).split(" (")[0])
+    the output folder ... is being written by another ltlplan sweep
+    >>> (d / ".lock").exists()
+    False
+    """
+
+    def __init__(self, path: str | os.PathLike, what: str, **details: Any) -> None:
+        self.path = Path(path)
+        self.what = what
+        self.details = details
+        self.held = False
+
+    def acquire(self) -> None:
+        """Take the lock (see the class); idempotent."""
+        if self.held:
+            return
+        import socket
+        import time as _time
+
+        info = {"pid": os.getpid(), "host": socket.gethostname(), **self.details,
+                "started": _time.strftime("%Y-%m-%d %H:%M:%S UTC", _time.gmtime())}
+        for _ in range(3):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                other = _read_lock(self.path)
+                if other is not None and _alive(other):
+                    extra = "".join(f", {k} {other.get(k)}" for k in self.details)
+                    raise OutputFolderError(
+                        f"the output folder {self.path.parent} is being written by another ltlplan "
+                        f"{self.what} (pid {other.get('pid')} on {other.get('host')}{extra}, started "
+                        f"{other.get('started')}); wait for it to end or choose another --out") from None
+                try:  # a stale lock (its writer was killed): take it over
+                    os.unlink(self.path)
+                except FileNotFoundError:
+                    pass
+                continue
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(json.dumps(info) + "\n")
+            self.held = True
+            return
+        raise OutputFolderError(f"could not lock the output folder {self.path.parent}")  # pragma: no cover
+
+    def release(self) -> None:
+        """Give the lock back (idempotent)."""
+        if self.held:
+            self.held = False
+            try:
+                os.unlink(self.path)
+            except FileNotFoundError:
+                pass
+
+    def __enter__(self) -> "FolderLock":
+        self.acquire()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
 
 
 def _read_lock(path: Path) -> dict | None:

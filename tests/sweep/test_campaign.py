@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -254,3 +255,26 @@ def test_rows_file_whole_rows_only_and_summary(tmp_path):
     c1, _ = _load("vary:\n  controller.params.beta: {uniform: [0.1, 0.6]}\n", tmp_path, validate=False)
     assert not plot_satisfaction_map(c1, back, tmp_path / "none.png")
     assert not (tmp_path / "none.png").exists()
+
+
+def test_a_second_sweep_into_a_locked_folder_is_refused(tmp_path, capsys):
+    # the lock is taken before any Dask cluster starts: no cluster here
+    from ltlplan.campaign.engine import LOCK_NAME
+    from ltlplan.report.files import FolderLock
+
+    _, path = _load("vary: {initial_state.x1: {grid: [-1, 1, 2]}}\n", tmp_path)
+    out = tmp_path / "out"
+    out.mkdir()
+    with FolderLock(out / LOCK_NAME, "sweep"):
+        assert main(["sweep", str(path), "--out", str(out), "-q"]) == 2
+        err = capsys.readouterr().err
+        assert "another ltlplan sweep" in err and f"pid {os.getpid()}" in err
+        assert not (out / "runs.csv").exists()
+    assert not (out / LOCK_NAME).exists()
+    # a stale lock (its process is gone) is taken over: the sweep then holds the folder
+    (out / LOCK_NAME).write_text(json.dumps({"pid": 2 ** 22 + 12345, "host": os.uname().nodename}))
+    lock = FolderLock(out / LOCK_NAME, "sweep")
+    lock.acquire()
+    assert json.loads((out / LOCK_NAME).read_text())["pid"] == os.getpid()
+    lock.release()
+    assert not (out / LOCK_NAME).exists()
