@@ -74,7 +74,7 @@ def _plain_run_loop(campaign, specs) -> float:
     return time.perf_counter() - t0, time.process_time() - c0
 
 
-def _sweep(campaign, n_workers: int, out: Path) -> tuple[float, list[dict]]:
+def _sweep(campaign, n_workers: int, out: Path) -> tuple[float, float, list[dict], dict]:
     import ltlplan
     from ltlplan.campaign.engine import _local_cluster
 
@@ -85,20 +85,26 @@ def _sweep(campaign, n_workers: int, out: Path) -> tuple[float, list[dict]]:
         t0 = time.perf_counter()
         res = ltlplan.sweep(campaign, client=client, out=out, plots=False)
         dt = time.perf_counter() - t0
-        cpu = _cpu(client) - cpu0
+        cpu1 = _cpu(client)
     finally:
         client.close()
         cluster.close()
-    return dt, cpu, res.rows
+    parts = {k: cpu1[k] - cpu0[k] for k in cpu0}
+    return dt, sum(parts.values()), res.rows, parts
 
 
-def _cpu(client) -> float:
-    """CPU seconds used so far by the worker processes, the scheduler and this process."""
-    workers = client.run(time.process_time)
-    total = sum(workers.values()) + time.process_time()
-    if client.run_on_scheduler(os.getpid) != os.getpid():  # LocalCluster: the scheduler runs here
-        total += client.run_on_scheduler(time.process_time)
-    return float(total)
+def _cpu(client) -> dict[str, float]:
+    """CPU seconds used so far by this process (the client and, in a LocalCluster, the
+    scheduler), the worker processes and their nannies."""
+    out = {"client+scheduler": time.process_time(),
+           "workers": float(sum(client.run(time.process_time).values())), "nannies": 0.0}
+    try:
+        out["nannies"] = float(sum(client.run(time.process_time, nanny=True).values()))
+    except Exception:  # noqa: BLE001 - workers without a nanny
+        pass
+    if client.run_on_scheduler(os.getpid) != os.getpid():  # a scheduler in another process
+        out["client+scheduler"] += client.run_on_scheduler(time.process_time)
+    return out
 
 
 def _strip(rows):
@@ -129,26 +135,42 @@ def main() -> None:
     t_run, c_run = _plain_run_loop(campaign, specs)
     t_loop, c_loop, rows_loop = _loop(campaign, specs)
     tmp = tmpdir.name
-    t1, c1, rows1 = _sweep(campaign, 1, Path(tmp) / "w1")
-    t2, c2, rows2 = _sweep(campaign, 2, Path(tmp) / "w2")
+    t1, c1, rows1, parts1 = _sweep(campaign, 1, Path(tmp) / "w1")
+    t2, c2, rows2, parts2 = _sweep(campaign, 2, Path(tmp) / "w2")
     tmpdir.cleanup()
     load1 = os.getloadavg()
     same = _strip(rows_loop) == _strip(rows1) == _strip(rows2)
+    def mean_run(rows):  # the run's own wall time as measured inside run_row (the rows' wall_s)
+        return f"{1000 * sum(r['wall_s'] or 0.0 for r in rows) / len(rows):9.2f}"
+
     print()
-    print(f"| {'how':<38} | {'wall [s]':>8} | {'runs/s':>7} | {'ms/run':>7} | {'CPU ms/run':>10} |")
-    print(f"|{'-' * 40}|{'-' * 10}|{'-' * 9}|{'-' * 9}|{'-' * 12}|")
-    for name, t, c in (("ltlplan.run in a plain loop", t_run, c_run),
-                       ("run_row (run + row) in a plain loop", t_loop, c_loop),
-                       ("ltlplan.sweep, LocalCluster 1 worker", t1, c1),
-                       ("ltlplan.sweep, LocalCluster 2 workers", t2, c2)):
-        print(f"| {name:<38} | {t:8.2f} | {n / t:7.2f} | {1000 * t / n:7.2f} | {1000 * c / n:10.2f} |")
+    print(f"| {'how':<38} | {'wall [s]':>8} | {'runs/s':>7} | {'ms/run':>7} | {'CPU ms/run':>10} "
+          f"| {'run ms':>9} |")
+    print(f"|{'-' * 40}|{'-' * 10}|{'-' * 9}|{'-' * 9}|{'-' * 12}|{'-' * 11}|")
+    for name, t, c, rows in (("ltlplan.run in a plain loop", t_run, c_run, None),
+                             ("run_row (run + row) in a plain loop", t_loop, c_loop, rows_loop),
+                             ("ltlplan.sweep, LocalCluster 1 worker", t1, c1, rows1),
+                             ("ltlplan.sweep, LocalCluster 2 workers", t2, c2, rows2)):
+        print(f"| {name:<38} | {t:8.2f} | {n / t:7.2f} | {1000 * t / n:7.2f} | {1000 * c / n:10.2f} "
+              f"| {mean_run(rows) if rows else '':>9} |")
     print()
-    print(f"speed-up 2 workers / 1 worker (wall): {t1 / t2:.2f}")
-    print(f"overhead per run, 1 worker vs ltlplan.run in a loop: wall {100 * (t1 - t_run) / t_run:+.1f} %, "
-          f"CPU (workers + scheduler + client) {100 * (c1 - c_run) / c_run:+.1f} %")
-    print(f"overhead per run, 2 workers vs ltlplan.run in a loop, CPU: {100 * (c2 - c_run) / c_run:+.1f} %")
+    print("CPU ms/run: all processes (client and scheduler, workers, nannies); run ms: the runs' own")
+    print("wall time measured inside each run (rows' wall_s).  CPU ms/run by process:")
+    for label, parts in (("1 worker", parts1), ("2 workers", parts2)):
+        print(f"  {label}: " + ", ".join(f"{k} {1000 * v / n:.2f}" for k, v in parts.items()))
+    print()
+    w1 = 100 * (t1 - t_run) / t_run
+    su = t1 / t2
+    print(f"overhead per run, 1 worker vs ltlplan.run in a plain loop (wall): {w1:+.1f} % "
+          f"(target <= +15 %: {'met' if w1 <= 15 else 'NOT met'})")
+    print(f"speed-up, 2 workers / 1 worker (wall): {su:.2f} "
+          f"(target >= 1.7 on 2 cores: {'met' if su >= 1.7 else 'NOT met'})")
+    print(f"overhead per run vs ltlplan.run in a plain loop, CPU: 1 worker {100 * (c1 - c_run) / c_run:+.1f} %, "
+          f"2 workers {100 * (c2 - c_run) / c_run:+.1f} %")
     print(f"rows identical (loop, 1 worker, 2 workers): {same}")
-    print(f"load average after {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
+    print(f"load average after {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}"
+          + ("\n(the machine was busy before the bench started: its wall-time figures say little; the CPU "
+             "figures less affected)" if load0[0] > 1.0 else ""))
 
 
 if __name__ == "__main__":

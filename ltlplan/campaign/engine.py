@@ -3,13 +3,19 @@
 * Without a client, a :class:`distributed.LocalCluster` with one single-threaded worker
   process per core is started and stopped; ``scheduler="tcp://HOST:PORT"`` or
   ``client=Client(...)`` uses an existing cluster instead (it is left running).
-* Each run is one pure task (:func:`ltlplan.campaign.task.run_row`: mission text + settings +
-  seed -> a row) with a deterministic key.  The mission text is scattered to the workers once.
-  At most ``window`` tasks are in flight (``distributed.as_completed`` refilled as each one
-  finishes), so a campaign of 100,000 runs never floods the scheduler or the client's memory.
-* Rows are appended to ``runs.csv`` as runs finish (one write and flush per row, so Ctrl-C
-  leaves whole rows); ``resume=True`` skips the run ids already in it.  A task whose worker
-  dies is rerun by Dask on another worker; the row is written once, when its result arrives.
+* Each run is a pure function (:func:`ltlplan.campaign.task.run_row`: mission text + settings +
+  seed -> a row); a Dask task runs several (:func:`~ltlplan.campaign.task.run_rows`), about
+  half a second of work, sized from the run time measured so far and smaller towards the end
+  so that every worker stays busy (:class:`_Chunks`).  Each task has a deterministic key; the
+  mission text is scattered to the workers once.  At most ``window`` tasks are in flight
+  (``distributed.as_completed`` refilled as each one finishes), so a campaign of 100,000 runs
+  never floods the scheduler or the client's memory.
+* Rows are appended to ``runs.csv`` as each task finishes (one write and flush per row, so
+  Ctrl-C leaves whole rows); ``resume=True`` skips the run ids already in it.  A task whose
+  worker dies is rerun by Dask on another worker; its rows are written once, when its result
+  arrives (never twice: the rows written are remembered by run id).  A task lost for good
+  (its workers died too often) is split into one task per run, so that only a run that kills
+  its worker gets a ``worker-lost`` row.
 * At the end (also after Ctrl-C) ``summary.json`` and the plots are written from ``runs.csv``.
 
 Worker processes use one BLAS thread (``OPENBLAS_NUM_THREADS`` and friends, set before they
@@ -19,24 +25,24 @@ start): the runs work on small matrices, where BLAS threads only cost time.
 from __future__ import annotations
 
 import asyncio
+import hashlib
+import itertools
 import json
+import math
 import os
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Iterator, Sequence
 
 from ..errors import LtlplanError, MissionError
 from .results import (RowWriter, columns, read_header, read_rows, summarize, write_plots,
                       write_summary)
-from .spec import Campaign, load_campaign
-from .task import run_row
+from .spec import Campaign, RunSpec, load_campaign
+from .task import BLAS_ENV, run_rows
 
 __all__ = ["sweep", "SweepResult", "SweepInterrupted", "default_out_dir", "cpu_count", "BLAS_ENV"]
 
-#: set for the worker processes (unless already set)
-BLAS_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 @dataclass(frozen=True)
@@ -112,6 +118,9 @@ LOCAL_DASK_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.scheduler.work-stealing": False,
     "distributed.admin.system-monitor.interval": "2s",
+    # the workers' and nannies' memory checks (psutil): 10 a second by default; our tasks hold
+    # a few kB.  Idle 2-worker cluster, measured: background CPU 59 -> 33 ms per second
+    "distributed.worker.memory.monitor-interval": "1s",
 }
 
 
@@ -163,7 +172,8 @@ def sweep(campaign: Campaign | str | os.PathLike, client: Any = None, *, out: st
     plots : bool
         Draw ``satisfaction_map.png`` and ``histograms.png``.
     window : int, optional
-        Most tasks in flight (default: 4 per worker thread, at least 8).
+        Most tasks in flight (default: 2 per worker thread, at least 4); a task holds several
+        runs, about :data:`TASK_SECONDS` of work.
 
     Returns
     -------
@@ -227,7 +237,7 @@ def _sweep(campaign: Campaign, client, out_dir: Path, workers, scheduler, resume
     todo = (r for r in campaign.runs(skip=done_ids))
     n_todo = campaign.n_runs - len([i for i in done_ids if 0 <= i < campaign.n_runs])
 
-    own = None
+    own: list[Any] = []  # what this call started, closed in this order at the end
     t0 = time.monotonic()
     new = 0
     interrupted: BaseException | None = None
@@ -243,10 +253,10 @@ def _sweep(campaign: Campaign, client, out_dir: Path, workers, scheduler, resume
                     raise MissionError(f"cannot connect to the Dask scheduler at {scheduler}: {exc}",
                                        hint="start one with `dask scheduler` and `dask worker ADDRESS`, "
                                             "or leave out --scheduler to use this machine") from None
-                own = ("client", client)
+                own = [client]
             elif client is None:
                 cluster, client = _local_cluster(workers or cpu_count())
-                own = ("cluster", cluster, client)
+                own = [client, cluster]
             if not client.scheduler_info().get("workers"):
                 try:  # an existing cluster whose workers are still starting
                     client.wait_for_workers(1, timeout=WAIT_FOR_WORKERS)
@@ -263,8 +273,7 @@ def _sweep(campaign: Campaign, client, out_dir: Path, workers, scheduler, resume
         interrupted = exc
     finally:
         writer.close()
-        if own is not None:
-            _close(own)
+        _close(own)
     rows = sorted(read_rows(csv_path, campaign.keys), key=lambda r: r["run_id"])
     complete = len({r["run_id"] for r in rows}) == campaign.n_runs
     summary = summarize(campaign, rows, complete=complete, wall_time=time.monotonic() - t0,
@@ -286,20 +295,17 @@ def _sweep(campaign: Campaign, client, out_dir: Path, workers, scheduler, resume
     return result
 
 
-def _close(own) -> None:
+def _close(own: Sequence[Any]) -> None:
     import contextlib
     import io
 
     # closing prints "stream closed" noise at shutdown on some versions: keep it off the terminal
     with contextlib.redirect_stderr(io.StringIO()):
-        try:
-            if own[0] == "client":
-                own[1].close()
-            else:
-                own[2].close()
-                own[1].close()
-        except Exception:  # noqa: BLE001 - shutting down; nothing left to save
-            pass
+        for thing in own:
+            try:
+                thing.close()
+            except Exception:  # noqa: BLE001 - shutting down; nothing left to save
+                pass
 
 
 def _read_meta(path: Path) -> dict | None:
@@ -318,58 +324,145 @@ def _write_meta(path: Path, campaign: Campaign) -> None:
                                         "source": campaign.path}, indent=2) + "\n")
 
 
-def _run_all(campaign: Campaign, client, todo, n_todo: int, writer: RowWriter, n_done0: int,
-             sat0: int, progress, window: int | None, t0: float) -> int:
+#: seconds of work per Dask task: runs are grouped so that a task takes about this long (Dask's
+#: own cost per task, ~20 ms on a 2-core machine, is then a few per cent of the work)
+TASK_SECONDS = 0.5
+
+#: most runs in one task
+MAX_RUNS_PER_TASK = 256
+
+
+class _Chunks:
+    """The runs still to do, handed out as tasks of about :data:`TASK_SECONDS` of work.
+
+    The first tasks hold one run each; from then on a task holds ``TASK_SECONDS / t`` runs, ``t``
+    the mean run time measured so far (the rows' ``wall_s``), and towards the end at most
+    ``left / (2 * threads)`` runs (``left``: runs not handed out yet), so that the last tasks are
+    small and every worker stays busy to the end (guided self-scheduling).  Runs of a task that
+    was lost (its workers died) come back one per task (:meth:`retry`), so that one run that
+    kills its worker costs only its own row.
+
+    Examples
+    --------
+    >>> ch = _Chunks(iter(range(100)), 100, threads=2)
+    >>> [len(ch.next()) for _ in range(3)]  # nothing measured yet: one run per task
+    [1, 1, 1]
+    >>> ch.measured(0.05)  # a run takes 50 ms: 10 runs make half a second
+    >>> [len(ch.next()) for _ in range(9)]  # smaller towards the end
+    [10, 10, 10, 10, 10, 10, 10, 7, 5]
+    >>> ch.retry([5, 6]); ch.next(), ch.next(), ch.next()
+    ([5], [6], [85, 86, 87, 88])
+    >>> [len(ch.next()) for _ in range(8)]
+    [3, 2, 2, 1, 1, 1, 1, 0]
+    """
+
+    def __init__(self, todo: Iterator[Any], n_todo: int, threads: int,
+                 task_seconds: float = TASK_SECONDS) -> None:
+        self.todo = todo
+        self.left = int(n_todo)
+        self.threads = max(1, int(threads))
+        self.task_seconds = float(task_seconds)
+        self._again: list[Any] = []
+        self._runs = 0
+        self._seconds = 0.0
+
+    def measured(self, seconds: float | None) -> None:
+        """Record the run time of one finished run."""
+        if seconds is not None and math.isfinite(seconds) and seconds >= 0:
+            self._runs += 1
+            self._seconds += seconds
+
+    def size(self) -> int:
+        """Runs in the next task."""
+        if self._runs == 0:
+            return 1
+        mean = max(self._seconds / self._runs, 1e-6)
+        size = min(MAX_RUNS_PER_TASK, max(1, math.ceil(self.task_seconds / mean)))
+        return max(1, min(size, math.ceil(self.left / (2 * self.threads))))
+
+    def retry(self, runs: Sequence[Any]) -> None:
+        """Hand these runs out again, one per task, before the others."""
+        self._again.extend(runs)
+
+    def next(self) -> list[Any]:
+        """The runs of the next task (empty when every run is handed out)."""
+        if self._again:
+            return [self._again.pop(0)]
+        out = list(itertools.islice(self.todo, self.size()))
+        self.left -= len(out)
+        return out
+
+
+def _threads(client) -> int:
+    try:
+        return sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()) or 1
+    except Exception:  # noqa: BLE001
+        return 1
+
+
+def _run_all(campaign: Campaign, client, todo: Iterator[RunSpec], n_todo: int, writer: RowWriter,
+             n_done0: int, sat0: int, progress, window: int | None, t0: float) -> int:
     from distributed import as_completed
 
-    try:
-        threads = sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values())
-    except Exception:  # noqa: BLE001
-        threads = 1
-    window = int(window or max(8, 4 * max(threads, 1)))
+    threads = _threads(client)
+    # tasks in flight: each worker thread runs one and has the next one waiting
+    window = int(window or max(4, 2 * threads))
     text = client.scatter(campaign.mission_text, broadcast=True, hash=True)
     name, mpath = campaign.mission_path.stem, str(campaign.mission_path)
     fixed = dict(campaign.fixed)
-    prefix = f"ltlplan-run-{campaign.digest}"
-
-    def submit(spec):
-        return client.submit(run_row, text, name, mpath, spec.run_id, spec.values, spec.seed, fixed,
-                             key=f"{prefix}-{spec.run_id}")
-
-    inflight: dict[Any, Any] = {}  # key -> (future, RunSpec)
+    prefix = f"ltlplan-runs-{campaign.digest}"
+    chunks = _Chunks(todo, n_todo, threads)
+    inflight: dict[Any, tuple[Any, list[RunSpec]]] = {}  # key -> (future, its runs)
     # results are gathered in the background as tasks finish (not one blocking round trip each)
     ac = as_completed(with_results=True, raise_errors=False)
-    for spec in todo:
-        f = submit(spec)
-        inflight[f.key] = (f, spec)
-        ac.add(f)
-        if len(inflight) >= window:
-            break
+
+    def fill() -> None:
+        while len(inflight) < window:
+            runs = chunks.next()
+            if not runs:
+                return
+            ids = [r.run_id for r in runs]
+            # a deterministic key per set of runs (a task Dask reruns after a worker died keeps it)
+            key = f"{prefix}-{ids[0]}-{len(ids)}-{hashlib.sha1(repr(ids).encode()).hexdigest()[:8]}"
+            f = client.submit(run_rows, text, name, mpath, [(r.run_id, r.values, r.seed) for r in runs],
+                              fixed, key=key)
+            inflight[f.key] = (f, runs)
+            ac.add(f)
+
+    written: set[int] = set()  # a row is written once, whatever Dask reruns
     new = 0
     sat = sat0
     try:
+        fill()
         for fut, res in ac:
             entry = inflight.pop(fut.key, None)
             if entry is None:  # pragma: no cover - a key seen twice
                 continue
-            spec = entry[1]
-            if isinstance(res, BaseException) or not isinstance(res, dict):
-                # e.g. KilledWorker: the task's workers died too often; or a cancelled future
-                row = _lost_row(spec, res if isinstance(res, BaseException) else RuntimeError(repr(res)))
-            else:
-                row = res
+            runs = entry[1]
             fut.release()
-            writer.write(row)
-            new += 1
-            sat += bool(row.get("satisfied"))
-            if progress is not None:
-                dt = time.monotonic() - t0
-                progress(n_done0 + new, n_done0 + n_todo, sat, new / dt if dt > 0 else 0.0)
-            nxt = next(todo, None)
-            if nxt is not None:
-                f = submit(nxt)
-                inflight[f.key] = (f, nxt)
-                ac.add(f)
+            if isinstance(res, BaseException) or not isinstance(res, list):
+                # e.g. KilledWorker: the task's workers died too often; or a cancelled future
+                if len(runs) > 1:  # again one run per task: only a run that kills its worker is lost
+                    chunks.retry(runs)
+                    fill()
+                    continue
+                exc = res if isinstance(res, BaseException) else RuntimeError(repr(res))
+                rows = [_lost_row(runs[0], exc)]
+            else:
+                rows = res
+            for row in rows:
+                if row["run_id"] in written:  # pragma: no cover - never expected
+                    continue
+                writer.write(row)
+                written.add(row["run_id"])
+                new += 1
+                sat += bool(row.get("satisfied"))
+                if row.get("reason") != "worker-lost":
+                    chunks.measured(row.get("wall_s"))
+                if progress is not None:
+                    dt = time.monotonic() - t0
+                    progress(n_done0 + new, n_done0 + n_todo, sat, new / dt if dt > 0 else 0.0)
+            fill()
     finally:
         if inflight:  # Ctrl-C or an error: the runs in flight are dropped (--resume reruns them)
             try:

@@ -183,7 +183,7 @@ def _badness(r: Mapping[str, Any]) -> tuple:
     margin = m if m is not None else math.inf
     if r.get("satisfied"):
         return (1, 0, margin, r.get("run_id", 0))
-    return (0, _BAD_ORDER.get(r.get("reason"), 10), margin, r.get("run_id", 0))
+    return (0, _BAD_ORDER.get(str(r.get("reason")), 10), margin, r.get("run_id", 0))
 
 
 def summarize(campaign, rows: Sequence[Mapping[str, Any]], *, complete: bool,

@@ -336,6 +336,8 @@ def load_campaign_text(text: str, *, base: str | os.PathLike = ".", name: str = 
 
 def _error(doc: Document, key: str, message: str, *, hint: str | None = None,
            at_key: bool = False) -> MissionError:
+    line: int | None
+    column: int | None
     if at_key and key in doc.key_locations:
         line, column = doc.key_locations[key]
     else:

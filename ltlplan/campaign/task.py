@@ -1,6 +1,6 @@
 """One run of a campaign as a pure function: mission text + settings + seed -> a row of results.
 
-:func:`run_row` is what a Dask worker executes.  It takes only plain values (the mission's
+:func:`run_row` runs one; :func:`run_rows` (what a Dask worker executes) several in one task.  It takes only plain values (the mission's
 text, not a path, so workers need no shared file system), caches the loaded mission per
 process, never writes a file and never raises: bad settings give a row with exit code 2,
 an internal error a row with exit code 3 (the message in ``verdict``).
@@ -20,17 +20,73 @@ Examples
 from __future__ import annotations
 
 import time
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 from ..errors import LtlplanError
 
-__all__ = ["ROW_COLUMNS", "prepare", "run_row", "row_of", "reproduce_args"]
+__all__ = ["ROW_COLUMNS", "BLAS_ENV", "prepare", "run_row", "run_rows", "row_of", "reproduce_args",
+           "one_blas_thread"]
 
 #: result columns of a row (after the run id, the varied values and the seed)
 ROW_COLUMNS = ("exit_code", "satisfied", "verdict", "reason", "t_accept", "min_margin", "max_abs_u",
                "events", "solver_steps", "wall_s")
 
 _MISSIONS: dict[str, Any] = {}  # per worker process: digest -> loaded Mission
+
+#: the variables that set the BLAS libraries' threads (read when numpy is first imported)
+BLAS_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+_BLAS_DONE = False
+
+
+def one_blas_thread() -> list[str]:
+    """Limit the OpenBLAS libraries loaded in this process to one thread, unless one of
+    :data:`BLAS_ENV` is set (the user's setting wins); return the libraries changed.
+
+    The runs work on small matrices, where BLAS threads only cost time: on a busy 2-core
+    machine a run of the paper example took 1.8 times the CPU time with OpenBLAS's default of
+    one thread per core (``expm`` 16 ms a call instead of well under 1 ms).  The local cluster of :func:`ltlplan.sweep`
+    and ``dask worker`` with its nanny start their workers with these variables set to 1; a
+    worker started otherwise (``dask worker --no-nanny``, a cluster manager) gets the limit
+    here, at its first task.  Linux only (the libraries are found in ``/proc/self/maps``);
+    elsewhere nothing changes.
+
+    Examples
+    --------
+    >>> isinstance(one_blas_thread(), list)
+    True
+    """
+    import os
+
+    global _BLAS_DONE
+    if _BLAS_DONE or any(os.environ.get(v) for v in BLAS_ENV):
+        return []
+    _BLAS_DONE = True
+    import numpy  # noqa: F401 - load the libraries the runs use, then find them
+    import scipy.linalg  # noqa: F401
+
+    try:
+        with open("/proc/self/maps", encoding="utf-8", errors="replace") as fh:
+            paths = sorted({line.split(None, 5)[-1].strip() for line in fh
+                            if "openblas" in line.rsplit("/", 1)[-1].lower()})
+    except OSError:  # pragma: no cover - not Linux
+        return []
+    import ctypes
+
+    changed = []
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:  # pragma: no cover
+            continue
+        for name in ("openblas_set_num_threads", "openblas_set_num_threads64_",
+                     "scipy_openblas_set_num_threads", "scipy_openblas_set_num_threads64_"):
+            fn = getattr(lib, name, None)
+            if fn is not None:
+                fn(1)
+                changed.append(path)
+                break
+    return changed
 
 
 def prepare(mission, overrides: Mapping[str, Any], seed: int | None):
@@ -143,6 +199,29 @@ def run_row(mission_text: str, mission_name: str, mission_path: str | None, run_
     except Exception as exc:  # noqa: BLE001 - a row says what went wrong; the campaign goes on
         return {**head, **_error_row(3, "internal-error", f"{type(exc).__name__}: {exc}",
                                      time.monotonic() - t0)}
+
+
+def run_rows(mission_text: str, mission_name: str, mission_path: str | None,
+             runs: Sequence[tuple[int, Mapping[str, Any], int]],
+             fixed: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Several runs in one task: :func:`run_row` for each ``(run_id, values, seed)``, in order.
+
+    One Dask task per run costs more than Dask's scheduling is worth for runs of a few tens of
+    milliseconds; :func:`ltlplan.campaign.sweep` groups runs into tasks of about half a second.
+
+    Examples
+    --------
+    >>> text = ("system: {model: paper}\\ninitial_state: [0, 0]\\n"
+    ...         "trajectories: {z: {type: constant, point: [1, 0]}}\\n"
+    ...         "predicates: {p: {track: z, epsilon: 0.5}}\\nspecification: {cosafe: F p}\\n")
+    >>> rows = run_rows(text, "m", None, [(0, {"initial_state.x1": 0.9}, 1),
+    ...                                   (1, {"initial_state.x1": "?"}, 2)], {})
+    >>> [(r["run_id"], r["seed"], r["reason"]) for r in rows]
+    [(0, 1, 'satisfied'), (1, 2, 'bad-input')]
+    """
+    one_blas_thread()  # once per process: a worker started without OPENBLAS_NUM_THREADS=1
+    return [run_row(mission_text, mission_name, mission_path, run_id, values, seed, fixed)
+            for run_id, values, seed in runs]
 
 
 def reproduce_args(mission_path: str, values: Mapping[str, Any], fixed: Mapping[str, Any],

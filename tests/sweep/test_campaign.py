@@ -278,3 +278,38 @@ def test_a_second_sweep_into_a_locked_folder_is_refused(tmp_path, capsys):
     assert json.loads((out / LOCK_NAME).read_text())["pid"] == os.getpid()
     lock.release()
     assert not (out / LOCK_NAME).exists()
+
+
+def test_a_worker_without_blas_settings_gets_one_blas_thread():
+    # as in a worker started without OPENBLAS_NUM_THREADS (`dask worker --no-nanny`): the first
+    # task limits the loaded OpenBLAS libraries to one thread; a user's setting is left alone
+    import subprocess
+    import sys
+
+    code = """
+import ctypes, sys
+from ltlplan.campaign.task import one_blas_thread
+changed = one_blas_thread()
+def threads(path):
+    lib = ctypes.CDLL(path)
+    for n in ("openblas_get_num_threads", "openblas_get_num_threads64_",
+              "scipy_openblas_get_num_threads", "scipy_openblas_get_num_threads64_"):
+        if hasattr(lib, n):
+            return getattr(lib, n)()
+import json
+print(json.dumps([len(changed), sorted({threads(p) for p in changed}), one_blas_thread()]))
+"""
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
+                                                             "MKL_NUM_THREADS")}
+    env["PYTHONPATH"] = str(ROOT)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    n, threads, again = json.loads(out.stdout)
+    if n == 0:
+        pytest.skip("no OpenBLAS library found in /proc/self/maps (not Linux, or another BLAS)")
+    assert threads == [1] and again == []  # every library changed has one thread; once per process
+    env["OPENBLAS_NUM_THREADS"] = "2"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=120)
+    assert json.loads(out.stdout)[0] == 0  # the user's setting wins
