@@ -85,6 +85,9 @@ THIN_SCALE = 0.02
 THIN_COST = 4.0
 #: longest straight move of one stage inside one letter (longer ones get intermediate waypoints)
 MAX_HOP = 2.0
+#: portals are shrunk by this much at each end (at most 0.45 of their length), so that the
+#: shortest path keeps off the obstacles' corners
+CORNER_MARGIN = 0.75
 #: the second bound of a one-sided edge row lies this many set sizes beyond the far side
 WIDE = 2.0
 
@@ -478,147 +481,158 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
         steps.append((how[0], node[2], how[1] if how[0] == "track" else None, node))
     cell_path = [st[1] for st in steps if st[0] != "track"]
 
-    # -- the chain of convex sets ------------------------------------------------------------
-    cells = ws.cells
-    sets: list[dict] = []  # {"poly", "steps": set of step indices, "events": [step idx]}
-    for i, (kind, c, nm, node) in enumerate(steps):
-        if kind == "track":
-            sets[-1]["events"].append(i)
-            sets[-1]["steps"].add(i)
-            continue
-        if kind == "move":
-            j = max(sets[-1]["steps"])
-            prev_cell = steps[j][1]
-            seg = G.edges[prev_cell, c]["segment"]
-            sets.append({"poly": _portal(cells[prev_cell], cells[c], seg), "steps": {j, i},
-                         "events": []})
-        sets.append({"poly": cells[c].polygon, "steps": {i}, "events": []})
-    sets = _simplify(sets, steps, cells, cell_letter, p0)
-    from shapely.geometry import Point
-
-    if not sets[0]["poly"].buffer(-1e-9).contains(Point(*p0)):
-        # the start lies on a cell boundary (a replan from where the run is): begin with the
-        # portal to the neighbour that holds it strictly
-        for c1 in sorted(G.adj[c0]):
-            por = _portal(cells[c0], cells[c1], G.edges[c0, c1]["segment"])
-            if cell_letter[c1] == cell_letter[c0] and por.buffer(-1e-9).contains(Point(*p0)):
-                sets.insert(0, {"poly": por, "steps": {0}, "events": []})
-                break
-
-    # -- stages --------------------------------------------------------------------------------
+    # -- stages: convex corridors along the shortest path through the cells -----------------
     kept = {k for k in _kept_true(spec.safe) if k in mission.predicates
             and mission.predicates[k].kind == "inside"}
     other_rows = _other_rows(mission, ws, kept)
     speed = _speed_states(mission, pos, x_start)
-    stages: list = []
-    q, s = q0, s0
-    cur = first
-    at = None
-    path = [(q0, s0)]
-    x_prev = None
-
-    def walk(upto: int, from_step: int):
-        """Read the letters of the move steps (from_step, upto]; return the states."""
-        nonlocal q, s, cur, at
-        if at is not None:  # leaving the tracking point
-            a = cell_letter[steps[from_step][1]]
-            if a != cur:
-                q, s = stepC(q, a), (stepS(s, a) if stepS is not None else None)
-                cur = a
-            at = None
-        for i in range(from_step + 1, upto + 1):
-            kind, c, nm, node = steps[i]
+    corridor = None
+    if len(steps) > 1 and all(kind != "track" for kind, *_ in steps):
+        try:
+            corridor = _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS,
+                                        p0, x_start, q0, s0, first, other_rows, speed, C)
+        except _NoCorridor:
+            corridor = None  # the chain of cells below always exists
+    if corridor is not None:
+        stages, path, cur = corridor
+    else:
+        # -- the chain of convex sets ------------------------------------------------------------
+        cells = ws.cells
+        sets: list[dict] = []  # {"poly", "steps": set of step indices, "events": [step idx]}
+        for i, (kind, c, nm, node) in enumerate(steps):
             if kind == "track":
+                sets[-1]["events"].append(i)
+                sets[-1]["steps"].add(i)
                 continue
-            a = cell_letter[c]
-            if a != cur:
+            if kind == "move":
+                j = max(sets[-1]["steps"])
+                prev_cell = steps[j][1]
+                seg = G.edges[prev_cell, c]["segment"]
+                sets.append({"poly": _portal(cells[prev_cell], cells[c], seg), "steps": {j, i},
+                             "events": []})
+            sets.append({"poly": cells[c].polygon, "steps": {i}, "events": []})
+        sets = _simplify(sets, steps, cells, cell_letter, p0)
+        from shapely.geometry import Point
+
+        if not sets[0]["poly"].buffer(-1e-9).contains(Point(*p0)):
+            # the start lies on a cell boundary (a replan from where the run is): begin with the
+            # portal to the neighbour that holds it strictly
+            for c1 in sorted(G.adj[c0]):
+                por = _portal(cells[c0], cells[c1], G.edges[c0, c1]["segment"])
+                if cell_letter[c1] == cell_letter[c0] and por.buffer(-1e-9).contains(Point(*p0)):
+                    sets.insert(0, {"poly": por, "steps": {0}, "events": []})
+                    break
+
+        # -- stages --------------------------------------------------------------------------------
+        stages: list = []
+        q, s = q0, s0
+        cur = first
+        at = None
+        path = [(q0, s0)]
+        x_prev = None
+
+        def walk(upto: int, from_step: int):
+            """Read the letters of the move steps (from_step, upto]; return the states."""
+            nonlocal q, s, cur, at
+            if at is not None:  # leaving the tracking point
+                a = cell_letter[steps[from_step][1]]
+                if a != cur:
+                    q, s = stepC(q, a), (stepS(s, a) if stepS is not None else None)
+                    cur = a
+                at = None
+            for i in range(from_step + 1, upto + 1):
+                kind, c, nm, node = steps[i]
+                if kind == "track":
+                    continue
+                a = cell_letter[c]
+                if a != cur:
+                    q, s = stepC(q, a), (stepS(s, a) if stepS is not None else None)
+                    cur = a
+
+        def _peek(upto: int, from_step: int):
+            """The states walk(upto, from_step) would reach, without moving."""
+            nonlocal q, s, cur, at
+            saved = (q, s, cur, at)
+            walk(max(upto, from_step), from_step)
+            out = (q, s)
+            q, s, cur, at = saved
+            return out
+
+        done_step = 0
+        for k, st in enumerate(sets):
+            S_k = st["poly"]
+            for ev in st["events"]:
+                walk(ev - 1 if ev - 1 >= done_step else done_step, done_step)
+                done_step = max(done_step, ev - 1)
+                kind, c, nm, node = steps[ev]
+                src = (q, s)
+                a = cell_letter[c] | {nm}
                 q, s = stepC(q, a), (stepS(s, a) if stepS is not None else None)
-                cur = a
-
-    def _peek(upto: int, from_step: int):
-        """The states walk(upto, from_step) would reach, without moving."""
-        nonlocal q, s, cur, at
-        saved = (q, s, cur, at)
-        walk(max(upto, from_step), from_step)
-        out = (q, s)
-        q, s, cur, at = saved
-        return out
-
-    done_step = 0
-    for k, st in enumerate(sets):
-        S_k = st["poly"]
-        for ev in st["events"]:
-            walk(ev - 1 if ev - 1 >= done_step else done_step, done_step)
-            done_step = max(done_step, ev - 1)
-            kind, c, nm, node = steps[ev]
+                cur, at = a, nm
+                done_step = ev
+                p = mission.predicates[nm]
+                safe = _safe_set(S_k, pos, n, other_rows, sim, mission, f"stage {len(stages) + 1}")
+                stages.append(Stage(
+                    index=len(stages) + 1, source=src[0], target=q, safe_source=src[1], safe_target=s,
+                    letter=a, goal=nm, trajectory=p.trajectory,
+                    reference=mission.trajectories[p.trajectory], safe_set=safe,
+                    inside=tuple(sorted(a - {nm})), avoid=tuple(sorted(ws.implicit)),
+                    stay_guard=_guard(C, src[0], src[0]), guard=_guard(C, src[0], q),
+                    weight=float(np.hypot(*(point_of(node) - (x_prev if x_prev is not None else p0)))),
+                    steps=(a,), cells=tuple(sorted(_cells_in(S_k, ws))),
+                    position_states=tuple(pos)))
+                x_prev = np.asarray(track_point[nm])
+                path.append((q, s))
+            last = k == len(sets) - 1
+            if last:
+                if st["events"] and not _needs_final(steps, st):
+                    break
+                target_poly = S_k
+                cell_target = steps[max(i for i in st["steps"] if steps[i][0] != "track")][1]
+                wstep = max(i for i in st["steps"] if steps[i][0] != "track")
+            else:
+                nxt = sets[k + 1]
+                common = [i for i in st["steps"] & nxt["steps"] if steps[i][0] != "track"]
+                wstep = max(common) if common else max(i for i in st["steps"] if steps[i][0] != "track")
+                cell_target = steps[wstep][1]
+                target_poly = S_k.intersection(nxt["poly"])
+            region = target_poly.intersection(cells[cell_target].polygon)
+            wp, rho = _chebyshev2(region)
+            if rho <= 0:
+                wp, rho = cells[cell_target].centre, cells[cell_target].radius
+            here = x_prev if x_prev is not None else p0
+            at_rest = x_prev is not None or not speed or \
+                float(np.linalg.norm(x_start[list(speed)])) <= ARRIVAL_FRACTION * rho
+            if (not last and not st["events"] and at_rest
+                    and np.hypot(*(here - wp)) <= ARRIVAL_FRACTION * rho
+                    and (q, s) == _peek(wstep, done_step)):
+                continue  # the previous waypoint (or the start) already completes this move
             src = (q, s)
-            a = cell_letter[c] | {nm}
-            q, s = stepC(q, a), (stepS(s, a) if stepS is not None else None)
-            cur, at = a, nm
-            done_step = ev
-            p = mission.predicates[nm]
+            src_letter = cur
+            walk(max(wstep, done_step), done_step)
+            done_step = max(wstep, done_step)
             safe = _safe_set(S_k, pos, n, other_rows, sim, mission, f"stage {len(stages) + 1}")
+            z = rest_point(safe, {pos[0]: float(wp[0]), pos[1]: float(wp[1])})
+            newly = sorted(cur - src_letter)
+            goal_name = newly[0] if (newly and q != src[0]) else None
+            label = " & ".join(newly) if newly else f"cell {cell_target}"
+            ref = Reference.constant(z, name=f"waypoint in {label}")
             stages.append(Stage(
                 index=len(stages) + 1, source=src[0], target=q, safe_source=src[1], safe_target=s,
-                letter=a, goal=nm, trajectory=p.trajectory,
-                reference=mission.trajectories[p.trajectory], safe_set=safe,
-                inside=tuple(sorted(a - {nm})), avoid=tuple(sorted(ws.implicit)),
-                stay_guard=_guard(C, src[0], src[0]), guard=_guard(C, src[0], q),
-                weight=float(np.hypot(*(point_of(node) - (x_prev if x_prev is not None else p0)))),
-                steps=(a,), cells=tuple(sorted(_cells_in(S_k, ws))),
-                position_states=tuple(pos)))
-            x_prev = np.asarray(track_point[nm])
-            path.append((q, s))
-        last = k == len(sets) - 1
-        if last:
-            if st["events"] and not _needs_final(steps, st):
-                break
-            target_poly = S_k
-            cell_target = steps[max(i for i in st["steps"] if steps[i][0] != "track")][1]
-            wstep = max(i for i in st["steps"] if steps[i][0] != "track")
-        else:
-            nxt = sets[k + 1]
-            common = [i for i in st["steps"] & nxt["steps"] if steps[i][0] != "track"]
-            wstep = max(common) if common else max(i for i in st["steps"] if steps[i][0] != "track")
-            cell_target = steps[wstep][1]
-            target_poly = S_k.intersection(nxt["poly"])
-        region = target_poly.intersection(cells[cell_target].polygon)
-        wp, rho = _chebyshev2(region)
-        if rho <= 0:
-            wp, rho = cells[cell_target].centre, cells[cell_target].radius
-        here = x_prev if x_prev is not None else p0
-        at_rest = x_prev is not None or not speed or \
-            float(np.linalg.norm(x_start[list(speed)])) <= ARRIVAL_FRACTION * rho
-        if (not last and not st["events"] and at_rest
-                and np.hypot(*(here - wp)) <= ARRIVAL_FRACTION * rho
-                and (q, s) == _peek(wstep, done_step)):
-            continue  # the previous waypoint (or the start) already completes this move
-        src = (q, s)
-        src_letter = cur
-        walk(max(wstep, done_step), done_step)
-        done_step = max(wstep, done_step)
-        safe = _safe_set(S_k, pos, n, other_rows, sim, mission, f"stage {len(stages) + 1}")
-        z = rest_point(safe, {pos[0]: float(wp[0]), pos[1]: float(wp[1])})
-        newly = sorted(cur - src_letter)
-        goal_name = newly[0] if (newly and q != src[0]) else None
-        label = " & ".join(newly) if newly else f"cell {cell_target}"
-        ref = Reference.constant(z, name=f"waypoint in {label}")
-        stages.append(Stage(
-            index=len(stages) + 1, source=src[0], target=q, safe_source=src[1], safe_target=s,
-            letter=cur, goal=goal_name, trajectory=None, reference=ref, safe_set=safe,
-            inside=tuple(sorted(nm for nm in cur if mission.predicates[nm].kind == "inside")),
-            avoid=tuple(sorted(ws.implicit)), stay_guard=_guard(C, src[0], src[0]),
-            guard=_guard(C, src[0], q),
-            weight=float(np.hypot(*(wp - (x_prev if x_prev is not None else p0)))),
-            steps=(cur,), waypoint=np.asarray(wp, float),
-            arrival_radius=None if last else ARRIVAL_FRACTION * rho,
-            cells=tuple(sorted(_cells_in(S_k, ws))), position_states=tuple(pos),
-            speed_states=speed))
-        x_prev = np.asarray(wp, float)
-        if (q, s) != path[-1]:
-            path.append((q, s))
+                letter=cur, goal=goal_name, trajectory=None, reference=ref, safe_set=safe,
+                inside=tuple(sorted(nm for nm in cur if mission.predicates[nm].kind == "inside")),
+                avoid=tuple(sorted(ws.implicit)), stay_guard=_guard(C, src[0], src[0]),
+                guard=_guard(C, src[0], q),
+                weight=float(np.hypot(*(wp - (x_prev if x_prev is not None else p0)))),
+                steps=(cur,), waypoint=np.asarray(wp, float),
+                arrival_radius=None if last else ARRIVAL_FRACTION * rho,
+                cells=tuple(sorted(_cells_in(S_k, ws))), position_states=tuple(pos),
+                speed_states=speed))
+            x_prev = np.asarray(wp, float)
+            if (q, s) != path[-1]:
+                path.append((q, s))
 
-    stages = _subdivide(stages, x_start, pos, cell_letter)
+        stages = _subdivide(stages, x_start, pos, cell_letter)
     # the run is over once the co-safe automaton accepts: later stages would never run
     for i, st in enumerate(stages):
         if st.target in accepting:
@@ -644,6 +658,405 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
                 search={"explored": explored, "seconds": round(t_search, 6), "cells": len(ws.cells),
                         "adjacencies": ws.graph.number_of_edges()})
     return plan
+
+
+class _NoCorridor(Exception):
+    """The corridor construction does not apply (the start or an anchor on the boundary of the
+    space the automata allow); the planner uses the chain of cells instead."""
+
+
+def _funnel(start, goal, portals: list) -> list[tuple[np.ndarray, int]]:
+    """Shortest path from ``start`` to ``goal`` through a chain of portals (the "simple stupid
+    funnel algorithm", Mononen 2010; Lee & Preparata 1984): ``portals`` are ``(left, right)``
+    segments crossed in order (left/right seen in the direction of travel).  Returns the
+    path's points with the index of the portal each lies on (-1: the start, len: the goal).
+
+    Examples
+    --------
+    >>> pts = _funnel((0, 0), (4, 4), [((1, 1), (1, -1)), ((3, 3), (5, 3))])  # turn left
+    >>> [(p.tolist(), i) for p, i in pts]
+    [([0.0, 0.0], -1), ([1.0, 1.0], 0), ([4.0, 4.0], 2)]
+    """
+    def area(a, b, c) -> float:
+        return (c[0] - a[0]) * (b[1] - a[1]) - (b[0] - a[0]) * (c[1] - a[1])
+
+    def same(a, b) -> bool:
+        return abs(a[0] - b[0]) <= 1e-12 and abs(a[1] - b[1]) <= 1e-12
+
+    st = np.asarray(start, float)
+    gl = np.asarray(goal, float)
+    P = [(st, st)] + [(np.asarray(a, float), np.asarray(b, float)) for a, b in portals] + [(gl, gl)]
+    out = [(st, -1)]
+    apex = left = right = st
+    ai = li = ri = 0
+    i = 1
+    while i < len(P):
+        pl, pr = P[i]
+        if area(apex, right, pr) <= 0.0:
+            if same(apex, right) or area(apex, left, pr) > 0.0:
+                right, ri = pr, i
+            else:
+                out.append((left, li - 1))
+                apex, ai = left, li
+                right, ri = left, li
+                i = ai + 1
+                continue
+        if area(apex, left, pl) >= 0.0:
+            if same(apex, left) or area(apex, right, pl) < 0.0:
+                left, li = pl, i
+            else:
+                out.append((right, ri - 1))
+                apex, ai = right, ri
+                left, li = right, ri
+                i = ai + 1
+                continue
+        i += 1
+    out.append((gl, len(portals)))
+    clean = [out[0]]
+    for pt, k in out[1:]:
+        if np.hypot(*(pt - clean[-1][0])) > 1e-12:
+            clean.append((pt, k))
+    return clean
+
+
+def _clear_path(start, goal, space, margins, max_vertices: int = 400):
+    """The shortest path from ``start`` to ``goal`` inside ``space`` that keeps ``m`` off its
+    boundary, for the first margin ``m`` that connects them: a visibility graph over the
+    vertices of ``space`` eroded by ``m`` (mitred), searched by Dijkstra; a start or goal closer
+    than ``m`` to the boundary is joined straight to the nearest eroded point.  None when no
+    margin connects them.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> free = box(0, 0, 10, 10).difference(box(4, 0, 6, 6))
+    >>> [tuple(round(v, 6) for v in p) for p in _clear_path((1, 1), (9, 1), free, (1.0,))]
+    [(1.0, 1.0), (3.0, 7.0), (7.0, 7.0), (9.0, 1.0)]
+    """
+    import heapq as hq
+
+    import shapely
+    from shapely.geometry import LineString, Point
+    from shapely.ops import nearest_points
+
+    from ..workspace.cells import polygons_of
+
+    st = np.asarray(start, float)
+    gl = np.asarray(goal, float)
+    for m in margins:
+        E = space.buffer(-m, join_style="mitre")
+        if E.is_empty:
+            continue
+        ends = []
+        for p in (st, gl):
+            P = Point(*p)
+            q = p if E.covers(P) else np.asarray(nearest_points(E, P)[0].coords[0])
+            if not space.buffer(1e-9).covers(LineString([tuple(p), tuple(q)]) if
+                                             np.hypot(*(q - p)) > 1e-12 else P):
+                break
+            ends.append(q)
+        if len(ends) < 2:
+            continue
+        comp = next((c for c in polygons_of(E) if c.distance(Point(*ends[0])) <= 1e-9), None)
+        if comp is None or comp.distance(Point(*ends[1])) > 1e-9:
+            continue
+        verts = [np.asarray(r.coords)[:-1] for r in [comp.exterior, *comp.interiors]]
+        V = np.vstack([ends[0][None], ends[1][None], *verts])
+        if len(V) > max_vertices:
+            return None
+        k = len(V)
+        I, J = np.triu_indices(k, 1)
+        lines = shapely.linestrings(np.stack([V[I], V[J]], axis=1))
+        region = comp.buffer(1e-9 * max(1.0, float(np.max(np.abs(V)))))
+        shapely.prepare(region)
+        ok = shapely.covers(region, lines)
+        w = np.hypot(*(V[I] - V[J]).T)
+        adj: list[list] = [[] for _ in range(k)]
+        for i, j, wij in zip(I[ok], J[ok], w[ok]):
+            adj[i].append((j, wij))
+            adj[j].append((i, wij))
+        dist = {0: 0.0}
+        prev: dict = {}
+        heap = [(0.0, 0)]
+        done = set()
+        while heap:
+            d, i = hq.heappop(heap)
+            if i in done:
+                continue
+            done.add(i)
+            if i == 1:
+                break
+            for j, wij in adj[i]:
+                if d + wij < dist.get(j, np.inf):
+                    dist[j] = d + wij
+                    prev[j] = i
+                    hq.heappush(heap, (d + wij, j))
+        if 1 not in done:
+            continue
+        chain = [1]
+        while chain[-1] != 0:
+            chain.append(prev[chain[-1]])
+        pts = [st] + [V[i] for i in reversed(chain)] + [gl]
+        out = [pts[0]]
+        for p in pts[1:]:
+            if np.hypot(*(p - out[-1])) > 1e-9:
+                out.append(p)
+        return out
+    return None
+
+
+def _clip_portal(segment, eroded: list) -> tuple[np.ndarray, np.ndarray]:
+    """The part of a portal that keeps CORNER_MARGIN (else half, a quarter of it) off the space
+    outside the chain: the longest piece of the segment inside the first non-empty eroded
+    space; the midpoint when none is (a passage narrower than half the margin)."""
+    from shapely.geometry import LineString
+
+    e0, e1 = (np.asarray(v, float) for v in segment)
+    seg = LineString([tuple(e0), tuple(e1)])
+    for E in eroded:
+        if E.is_empty:
+            continue
+        part = seg.intersection(E)
+        lines = [g for g in getattr(part, "geoms", [part]) if g.geom_type == "LineString"
+                 and g.length > 1e-9]
+        if lines:
+            best = max(lines, key=lambda g: g.length)
+            c = np.asarray(best.coords)
+            return c[0], c[-1]
+    mid = 0.5 * (e0 + e1)
+    return mid, mid.copy()
+
+
+def corridor(a, b, allowed, reach: float):
+    """The rectangle aligned with the segment ``[a, b]`` inside ``allowed`` that contains it:
+    ``[-a1, L + a2] x [-w1, w2]`` in the segment's frame (``L`` its length), each side pushed
+    out up to ``reach`` until it meets the outside of ``allowed``: first the two sides beside the
+    segment, then, at that width, the two ends.
+
+    A rectangle is two two-sided rows at right angles: the barrier's best conditioned set (a
+    box in rotated coordinates; nearly parallel or one-sided rows, which general convex cells
+    of a slanted map give, are where the learned controller failed).
+
+    Raises
+    ------
+    _NoCorridor
+        When the segment touches the outside of ``allowed``.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> free = box(0, 0, 10, 10).difference(box(4, 0, 6, 6))
+    >>> R = corridor((1, 8), (9, 8), free, 3.0)
+    >>> [round(v, 6) for v in R.bounds], bool(R.intersection(box(4, 0, 6, 6)).area < 1e-9)
+    ([0.0, 6.0, 10.0, 10.0], True)
+    """
+    from shapely.geometry import Polygon
+
+    from ..workspace.cells import polygons_of
+
+    a = np.asarray(a, float)
+    b = np.asarray(b, float)
+    L = float(np.hypot(*(b - a)))
+    u = (b - a) / L if L > 1e-12 else np.array([1.0, 0.0])
+    v = np.array([-u[1], u[0]])
+
+    def rect(s0, s1, t0, t1):
+        return Polygon([tuple(a + s * u + t * v) for s, t in ((s0, t0), (s1, t0), (s1, t1), (s0, t1))])
+
+    R0 = rect(-reach, L + reach, -reach, reach)
+    B = R0.difference(allowed)
+    tol = 1e-9 * R0.area
+
+    def low(region, coord):
+        """The smallest value of ``coord`` (a function of (s, t)) over B & region."""
+        best = np.inf
+        for q in polygons_of(B.intersection(region)):
+            if q.area <= tol:
+                continue
+            P = np.asarray(q.exterior.coords) - a
+            best = min(best, float(np.min(coord(P @ u, P @ v))))
+        return best
+
+    w2 = min(reach, low(rect(0, L, 0, reach), lambda s, t: t))
+    w1 = min(reach, low(rect(0, L, -reach, 0), lambda s, t: -t))
+    if min(w1, w2) <= 1e-9 * max(1.0, reach):
+        raise _NoCorridor("the segment touches the outside of the allowed space")
+    # a narrower rectangle may reach further past the ends (a wall converging behind the
+    # start): keep the one whose ends are deepest inside
+    best = None
+    for f in (1.0, 0.8, 0.6, 0.4):
+        t1, t2 = f * w1, f * w2
+        a1 = min(reach, low(rect(-reach, 0, -t1, t2), lambda s, t: -s))
+        a2 = min(reach, low(rect(L, L + reach, -t1, t2), lambda s, t: s - L))
+        depth = min(a1, a2, t1, t2)
+        if best is None or depth > best[0] * (1 + 1e-9):
+            best = (depth, a1, a2, t1, t2)
+    depth, a1, a2, t1, t2 = best
+    if depth <= 1e-9 * max(1.0, reach):
+        raise _NoCorridor("an end of the segment touches the outside of the allowed space")
+    return rect(-a1, L + a2, -t1, t2)
+
+
+def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0, x_start,
+                     q0, s0, first, other_rows, speed, C):
+    """Stages along the shortest path through the searched cells, each with a convex corridor
+    (see the module docstring): returns ``(stages, path, hold letter)``."""
+    from shapely.geometry import Point
+    from shapely.ops import nearest_points, unary_union
+
+    from ..systems import Reference
+    from .planner import Stage
+
+    G = ws.graph
+    cells = ws.cells
+    pos = list(ws.states)
+    n = mission.initial_state.size
+    sim = mission.simulation
+    B = ws.box
+
+    def step2(qs, a):
+        return (stepC(qs[0], a), stepS(qs[1], a) if stepS is not None else None)
+
+    loops: dict = {}
+
+    def allowed(src, dst) -> Any:
+        key = (src, dst)
+        if key not in loops:
+            keep = []
+            for c in cells:
+                a = cell_letter[c.index]
+                if not ok_cell[c.index]:
+                    continue
+                at_src = step2(src, a) == src
+                at_dst = step2(dst, a) == dst
+                if (at_src and at_dst) or (src != dst and step2(src, a) == dst and at_dst):
+                    keep.append(c.polygon)
+            U = unary_union(keep) if keep else B.difference(B)
+            eps = 1e-7 * max(1.0, float(np.hypot(B.bounds[2] - B.bounds[0], B.bounds[3] - B.bounds[1])))
+            loops[key] = U.buffer(eps, join_style="mitre").buffer(-eps, join_style="mitre")
+        return loops[key]
+
+    eroded: dict = {}
+    whole: dict = {}
+
+    def whole_space(src, dst):
+        """Where the robot may be on the way from ``src`` to ``dst``: the cells whose letter
+        keeps ``src``, or takes it to ``dst``, or keeps both."""
+        key = (src, dst)
+        if key not in whole:
+            whole[key] = unary_union([allowed(src, src), allowed(src, dst)])
+        return whole[key]
+
+    def chain_space(src, dst):
+        """The space of a chain of cells from ``src`` to ``dst``, eroded by CORNER_MARGIN,
+        half of it, a quarter (for the portals' clipping)."""
+        key = (src, dst)
+        if key not in eroded:
+            U = whole_space(src, dst)
+            eroded[key] = [U.buffer(-CORNER_MARGIN * f, join_style="mitre") for f in (1.0, 0.5, 0.25)]
+        return eroded[key]
+
+    # anchors: the steps after which the automata change state, and the last step
+    anchors = []
+    prev = (q0, s0)
+    for i in range(1, len(steps)):
+        node = steps[i][3]
+        if (node[0], node[1]) != prev:
+            anchors.append(i)
+            prev = (node[0], node[1])
+    if not anchors or anchors[-1] != len(steps) - 1:
+        anchors.append(len(steps) - 1)
+
+    pieces = []  # (a, b, src (q, s), dst (q, s), anchor step or None)
+    here = np.asarray(p0, float)
+    qs = (q0, s0)
+    i0 = 0
+    for i1 in anchors:
+        chain = [steps[i][1] for i in range(i0, i1 + 1)]
+        portals = []
+        node = steps[i1][3]
+        dst = (node[0], node[1])
+        for ca, cb in zip(chain, chain[1:]):
+            e0, e1 = _clip_portal(G.edges[ca, cb]["segment"], chain_space(qs, dst))
+            mid = 0.5 * (e0 + e1)
+            d = mid - cells[ca].centre
+            left_first = d[0] * (e0[1] - mid[1]) - d[1] * (e0[0] - mid[0]) > 0
+            portals.append((e0, e1) if left_first else (e1, e0))
+        last = cells[chain[-1]]
+        depth = min(0.7 * last.radius, 0.5 * MAX_HOP)
+        inner = last.polygon.buffer(-depth)
+        entry = 0.5 * (portals[-1][0] + portals[-1][1]) if portals else here
+        goal_pt = last.centre if inner.is_empty else np.array(
+            nearest_points(inner, Point(*entry))[0].coords[0])
+        space = whole_space(qs, dst)
+        pts = _clear_path(here, goal_pt, space, (CORNER_MARGIN, 0.5 * CORNER_MARGIN))
+        if pts is None:  # a passage narrower than the margin: the shortest path in the cells
+            pts = [p for p, _ in _funnel(here, goal_pt, portals)]
+        hops = []
+        for u_, v_ in zip(pts, pts[1:]):
+            k = max(1, int(np.ceil(float(np.hypot(*(v_ - u_))) / MAX_HOP - 1e-9)))
+            hops += [u_ + (v_ - u_) * (j / k) for j in range(1, k + 1)]
+        hops = [h for h in hops[:-1] if not last.polygon.buffer(1e-9).covers(Point(*h))] + hops[-1:]
+        a = here
+        for j, h in enumerate(hops):
+            final = j == len(hops) - 1
+            pieces.append((a, h, qs, dst if final else qs, i1 if final else None))
+            a = h
+        here, qs, i0 = np.asarray(goal_pt, float), dst, i1
+
+    reach = MAX_HOP
+    corr = [corridor(a, b, allowed(src, dst), reach) for a, b, src, dst, _ in pieces]
+    if not corr[0].buffer(-1e-9).contains(Point(*p0)):
+        raise _NoCorridor("the start is on the boundary of the first corridor")
+    stages: list = []
+    path = [(q0, s0)]
+    letter_before = cell_letter[steps[0][1]]
+    x_prev = np.asarray(p0, float)
+    for k, (a, b, src, dst, ai) in enumerate(pieces):
+        S_k = corr[k]
+        last = k == len(pieces) - 1
+        if last:
+            wp, arrival = np.asarray(b, float), None
+        else:
+            I = S_k.intersection(corr[k + 1])
+            if ai is not None:
+                I = I.intersection(cells[steps[ai][1]].polygon)
+            d0 = float(I.exterior.distance(Point(*b))) if I.covers(Point(*b)) else 0.0
+            h = 0.5 * MAX_HOP
+            from shapely.geometry import box as _box
+
+            J = I.intersection(_box(b[0] - h, b[1] - h, b[0] + h, b[1] + h))
+            wp, rho = _chebyshev2(J)
+            if rho <= 1e-9:
+                raise _NoCorridor("consecutive corridors do not overlap")
+            arrival = ARRIVAL_FRACTION * rho
+        safe = _safe_set(S_k, pos, n, other_rows, sim, mission, f"stage {len(stages) + 1}")
+        z = rest_point(safe, {pos[0]: float(wp[0]), pos[1]: float(wp[1])})
+        if ai is not None:
+            let = cell_letter[steps[ai][1]]
+            newly = sorted(let - letter_before)
+        else:
+            cid = ws.locate(wp)
+            let = cell_letter[cid] if cid is not None else letter_before
+            newly = []
+        goal_name = newly[0] if (newly and dst[0] != src[0]) else None
+        label = " & ".join(newly) if newly else f"corridor {k + 1}"
+        stages.append(Stage(
+            index=len(stages) + 1, source=src[0], target=dst[0], safe_source=src[1],
+            safe_target=dst[1], letter=let, goal=goal_name, trajectory=None,
+            reference=Reference.constant(z, name=f"waypoint in {label}"), safe_set=safe,
+            inside=tuple(sorted(nm for nm in let if mission.predicates[nm].kind == "inside")),
+            avoid=tuple(sorted(ws.implicit)), stay_guard=_guard(C, src[0], src[0]),
+            guard=_guard(C, src[0], dst[0]), weight=float(np.hypot(*(wp - x_prev))),
+            steps=(let,), waypoint=np.asarray(wp, float), arrival_radius=arrival,
+            cells=tuple(sorted(_cells_in(S_k, ws))), position_states=tuple(pos),
+            speed_states=speed))
+        if ai is not None:
+            letter_before = let
+            if dst != path[-1]:
+                path.append(dst)
+        x_prev = np.asarray(wp, float)
+    return stages, path, letter_before
 
 
 def _subdivide(stages: list, x_start, pos, cell_letter) -> list:
