@@ -25,20 +25,36 @@ a tracking move costs its distance plus the stage cost.  It
 stops at the first node that is accepting and can be held (its letter keeps the co-safe state
 accepting and the safe state unchanged).
 
-**Stages.**  The cell path ``c0, c1, ..., cm`` becomes a chain of convex sets ``c0, P(c0, c1),
-c1, P(c1, c2), ..., cm`` where the *portal* ``P(c, c')`` is the union of the two cells when it is
-convex, else the intersection of the rows of ``c`` and of ``c'`` without their common edge's rows
-(a convex set inside ``c | c'`` that contains a neighbourhood of the shared edge's interior).
-Sets contained in a neighbour are dropped, and consecutive sets are merged into their convex
-hull while the hull stays inside the path's cells of one letter.  Each set is a stage: its safe
-set is the set's rows in the two position states plus the other rows the mission keeps (the
-non-position rows of the regions under ``G``, e.g. velocity bounds), its reference a waypoint
-*at rest* (the Chebyshev centre of its intersection with the next set and a path cell, other
-states at their rest values) and it is complete when the position is within
-:data:`ARRIVAL_FRACTION` of that intersection's inradius of the waypoint (and the automata are
-in the stage's target states), so that the next stage starts strictly inside its safe set.
-A move inside one letter longer than :data:`MAX_HOP` is cut into hops (intermediate waypoints on
-the straight segment, inside the same convex set).
+**Stages: corridors along a path with clearance** (the default).  The search fixes the cells
+where the automata change state (the *anchors*: a goal region's cell); between two anchors the
+robot may be anywhere in the *allowed space*: the cells whose letter keeps the automata where
+they are (or, on the way into the anchor, takes them to the anchor's states and keeps them
+there).  The way there is the shortest path inside that space that keeps :data:`CORNER_MARGIN`
+(else half, a quarter, an eighth of it) off its boundary (a visibility graph over the eroded
+space; the funnel through the searched cells' edges if no margin connects), ending at a point
+``min(0.7 r, MAX_HOP / 2)`` deep inside the anchor cell (``r`` its inradius).  The path is cut
+into hops of at most :data:`MAX_HOP`; each hop is a stage whose safe set is the *rectangle
+aligned with the hop* inside the allowed space (:func:`corridor`: two two-sided rows at right
+angles, the barrier's best-conditioned set; general convex cells of slanted maps give thin,
+one-sided and nearly parallel rows, on which the learned controller crashed or timed out), plus
+the other rows the mission keeps (the non-position rows of the regions under ``G``, e.g.
+velocity bounds).  Its reference is a waypoint *at rest*: the Chebyshev centre of the overlap of
+this rectangle and the next (inside the anchor cell for an anchor hop) within ``MAX_HOP / 2`` of
+the hop's end, other states at their rest values; it is complete when the position is within
+:data:`ARRIVAL_FRACTION` of that overlap's inradius of the waypoint, the speeds within the same
+number (and the automata in the stage's target states), so that the next stage starts strictly
+inside its own rectangle.  Consecutive rectangles differ, so ``simulation.warm_start`` starts
+each from the controller's own initialisation.
+
+**Stages: the chain of cells** (plans with tracking events, or when the start or an anchor is on
+the boundary of the allowed space, e.g. a replan right at a region's edge).  The cell path
+``c0, c1, ..., cm`` becomes a chain of convex sets ``c0, P(c0, c1), c1, ..., cm`` where the
+*portal* ``P(c, c')`` is the union of the two cells when it is convex, else the intersection of
+the rows of ``c`` and of ``c'`` without their common edge's rows.  Sets contained in a
+neighbour are dropped, and consecutive sets of one letter are merged into their convex hull
+while it stays inside the path's cells; each set is a stage with a waypoint at the Chebyshev
+centre of its intersection with the next set, and moves longer than :data:`MAX_HOP` get
+intermediate waypoints.
 
 Examples
 --------
@@ -673,9 +689,9 @@ def _funnel(start, goal, portals: list) -> list[tuple[np.ndarray, int]]:
 
     Examples
     --------
-    >>> pts = _funnel((0, 0), (4, 4), [((1, 1), (1, -1)), ((3, 3), (5, 3))])  # turn left
+    >>> pts = _funnel((0, 0), (0, 6), [((2, 2), (2, 0)), ((2, 4), (4, 4))])  # around a corner
     >>> [(p.tolist(), i) for p, i in pts]
-    [([0.0, 0.0], -1), ([1.0, 1.0], 0), ([4.0, 4.0], 2)]
+    [([0.0, 0.0], -1), ([2.0, 2.0], 0), ([2.0, 4.0], 1), ([0.0, 6.0], 2)]
     """
     def area(a, b, c) -> float:
         return (c[0] - a[0]) * (b[1] - a[1]) - (b[0] - a[0]) * (c[1] - a[1])
@@ -730,8 +746,8 @@ def _clear_path(start, goal, space, margins, max_vertices: int = 400):
     --------
     >>> from shapely.geometry import box
     >>> free = box(0, 0, 10, 10).difference(box(4, 0, 6, 6))
-    >>> [tuple(round(v, 6) for v in p) for p in _clear_path((1, 1), (9, 1), free, (1.0,))]
-    [(1.0, 1.0), (3.0, 7.0), (7.0, 7.0), (9.0, 1.0)]
+    >>> [[round(float(v), 6) for v in p] for p in _clear_path((1, 1), (9, 1), free, (1.0,))]
+    [[1.0, 1.0], [3.0, 7.0], [7.0, 7.0], [9.0, 1.0]]
     """
     import heapq as hq
 
@@ -989,7 +1005,7 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
         goal_pt = last.centre if inner.is_empty else np.array(
             nearest_points(inner, Point(*entry))[0].coords[0])
         space = whole_space(qs, dst)
-        pts = _clear_path(here, goal_pt, space, (CORNER_MARGIN, 0.5 * CORNER_MARGIN))
+        pts = _clear_path(here, goal_pt, space, [CORNER_MARGIN * f for f in (1, 0.5, 0.25, 0.125)])
         if pts is None:  # a passage narrower than the margin: the shortest path in the cells
             pts = [p for p, _ in _funnel(here, goal_pt, portals)]
         hops = []

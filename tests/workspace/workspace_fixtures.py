@@ -51,3 +51,62 @@ def maze() -> tuple[dict, dict]:
         k += 1
     regions = {"a": (1, 3, 10, 11.5), "b": (9, 11, 0.5, 2), "c": (17, 19, 10, 11.5)}
     return obstacles, regions
+
+
+def polygon_mission_text(*, obstacles: dict, regions: dict, cosafe: str, x0, bounds,
+                         clearance: float = 0.25, velocity: float = 4.0, seed: int = 0) -> str:
+    """A double integrator on a map of polygon obstacles and polygon regions (name -> vertices)."""
+    def pts(v) -> str:
+        return json.dumps([[round(float(x), 6), round(float(y), 6)] for x, y in v])
+
+    lines = ["system: {model: double_integrator_2d}",
+             "initial_state: {px: %g, py: %g, vx: 0, vy: 0}" % tuple(x0),
+             "workspace:", "  states: [px, py]",
+             "  bounds: {px: [%g, %g], py: [%g, %g]}" % tuple(bounds),
+             f"  clearance: {clearance}", "  obstacles:"]
+    lines += [f"    {k}: {{polygon: {pts(v)}}}" for k, v in obstacles.items()]
+    lines += ["regions:",
+              "  floor: {type: box, bounds: {px: [%g, %g], py: [%g, %g], vx: [%g, %g], vy: [%g, %g]}}"
+              % (*bounds, -velocity, velocity, -velocity, velocity)]
+    lines += [f"  {k}: {{type: polygon, vertices: {pts(v)}}}" for k, v in regions.items()]
+    lines += ["predicates:", "  on_floor: {inside: floor}"] + [f"  {k}: {{inside: {k}}}" for k in regions]
+    lines += ["specification:", f"  cosafe: {json.dumps(cosafe)}", '  safe: "G on_floor"',
+              f"simulation: {{stage_time: 40, total_time: 400, hold_time: 1, seed: {seed}}}"]
+    return "\n".join(lines) + "\n"
+
+
+def rotated_rect(cx: float, cy: float, w: float, h: float, angle: float) -> list:
+    """The corners of a w x h rectangle centred at (cx, cy), turned by ``angle`` rad."""
+    import math
+
+    c, s = math.cos(angle), math.sin(angle)
+    return [(cx + c * x - s * y, cy + s * x + c * y)
+            for x, y in ((-w / 2, -h / 2), (w / 2, -h / 2), (w / 2, h / 2), (-w / 2, h / 2))]
+
+
+def random_convex_obstacles(seed: int, k: int, bounds, keep_free, gap: float = 1.0) -> dict:
+    """``k`` random convex polygons (3 to 6 vertices, turned at random) inside ``bounds``, at
+    least ``gap`` apart and off the discs ``keep_free`` ((centre, radius) pairs)."""
+    import numpy as np
+    from shapely.geometry import MultiPoint, Point
+
+    rng = np.random.default_rng(seed)
+    out: dict = {}
+    polys: list = []
+    x0, x1, y0, y1 = bounds
+    for _ in range(2000):
+        if len(out) >= k:
+            break
+        c = rng.uniform([x0 + 1.5, y0 + 1.5], [x1 - 1.5, y1 - 1.5])
+        r = rng.uniform(0.6, 1.6)
+        ang = np.sort(rng.uniform(0, 2 * np.pi, rng.integers(3, 7)))
+        P = MultiPoint([(c[0] + r * np.cos(a) * rng.uniform(0.6, 1), c[1] + r * np.sin(a)
+                         * rng.uniform(0.6, 1)) for a in ang]).convex_hull
+        if P.geom_type != "Polygon" or P.area < 0.3:
+            continue
+        if any(P.buffer(gap).intersects(Q) for Q in polys) or any(
+                P.buffer(gap).intersects(Point(*p).buffer(rad)) for p, rad in keep_free):
+            continue
+        polys.append(P)
+        out[f"o{len(out)}"] = list(P.exterior.coords)[:-1]
+    return out
