@@ -21,10 +21,14 @@ if __name__ == "__main__":  # pragma: no cover
         code = main()
     except KeyboardInterrupt:
         code = 130
-    if code == 130:
-        # A Ctrl-C that interrupted C code running Python source (PyRun_String) leaves CPython's
-        # "unhandled KeyboardInterrupt" flag set even though it was handled, and the interpreter
-        # would then end by killing itself with SIGINT (exit status -2 instead of 130).
+    from ._startup import received_signal
+
+    if code == 130 or received_signal() == signal.SIGINT:
+        # A Ctrl-C that interrupted C code running Python source (PyRun_String, as in the module
+        # set-up of Cython extensions) leaves CPython's "unhandled KeyboardInterrupt" flag set
+        # even though it was handled; under `python -m` the interpreter then ends by killing
+        # itself with SIGINT (exit status -2, whatever the code).  A console script is run as
+        # a file, whose SystemExit exits with the code directly (tests/test_console_script.py).
         import os
 
         for stream in (sys.stdout, sys.stderr):

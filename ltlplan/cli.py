@@ -90,8 +90,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     # is first imported; the user's own setting wins.
     import os
 
-    from ._startup import end_early_signals
+    from ._startup import end_early_signals, forget_signals
 
+    forget_signals()
     end_early_signals()
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
@@ -110,7 +111,22 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _guarded(args_list: list[str], debug: bool) -> int:
-    """Parse and run with every exception mapped to an exit code and a one-line message."""
+    """Parse and run with every exception mapped to an exit code and a one-line message; a
+    SIGINT / SIGTERM that arrived is the exit code (130 / 143) even when something on its way
+    swallowed the KeyboardInterrupt (the module set-up of Cython extensions, such as scipy's,
+    drops exceptions raised in it) and the command went on to finish."""
+    from ._startup import received_signal
+
+    code = _boundary(args_list, debug)
+    signum = received_signal()
+    if signum is not None and code not in (EXIT_INTERRUPTED, 143):  # 143: SIGTERM
+        _say("ltlplan: interrupted" if signum == 2 else f"ltlplan: terminated by signal {signum}")
+        return 128 + signum
+    return code
+
+
+def _boundary(args_list: list[str], debug: bool) -> int:
+    """:func:`_guarded` without the check of swallowed signals."""
     try:
         parser = build_parser()
         known = {name for action in parser._actions if isinstance(action, argparse._SubParsersAction)
@@ -129,37 +145,62 @@ def _guarded(args_list: list[str], debug: bool) -> int:
     except KeyboardInterrupt:
         print("ltlplan: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except LtlplanError as exc:
+    except BaseException as exc:
+        code = _after_signal(exc)
+        return code if code is not None else _report(exc, debug)
+
+
+def _after_signal(exc: BaseException) -> int | None:
+    """The exit code of an error that a signal caused: 130 / 143, said as an interruption, or
+    None when no SIGINT / SIGTERM arrived (or its handler's own exit is what ended the command).
+
+    A signal raises KeyboardInterrupt (or SystemExit) wherever the interpreter is, and a library
+    may turn it into another error: numpy reports a Ctrl-C during its import as ``ImportError:
+    Importing the numpy C-extensions failed``, which would otherwise read as a bug (exit 3)."""
+    from ._startup import received_signal
+
+    signum = received_signal()
+    if signum is None or isinstance(exc, SystemExit) and exc.code == 128 + signum:
+        return None
+    _say("ltlplan: interrupted" if signum == 2 else f"ltlplan: terminated by signal {signum}")
+    return 128 + signum
+
+
+def _report(exc: BaseException, debug: bool) -> int:
+    """The exit code of an exception that reached the boundary, said in one line."""
+    if isinstance(exc, LtlplanError):
         _say(f"ltlplan: error: {exc}")
         if debug:
             _traceback()
         return int(getattr(exc, "exit_code", EXIT_BAD_INPUT))
-    except BrokenPipeError:  # pragma: no cover - `ltlplan ... | head`
+    if isinstance(exc, BrokenPipeError):  # pragma: no cover - `ltlplan ... | head`
         return EXIT_OK
-    except OSError as exc:  # the file system refused (permissions, full disk, not a folder...)
+    if isinstance(exc, OSError):  # the file system refused (permissions, full disk, not a folder...)
         _say(f"ltlplan: error: {describe_os_error(exc)}")
         if debug:
             _traceback()
         return EXIT_BAD_INPUT
-    except RecursionError:
+    if isinstance(exc, RecursionError):
         _say("ltlplan: error: the input is nested too deeply for this command (recursion limit)")
         if debug:
             _traceback()
         return EXIT_BAD_INPUT
-    except MemoryError:
+    if isinstance(exc, MemoryError):
         _say("ltlplan: error: out of memory (the problem is too large for this machine; "
              "try smaller limits)")
         return EXIT_BAD_INPUT
-    except SystemExit as exc:  # a handler asked to exit
+    if isinstance(exc, SystemExit):  # a handler asked to exit
         return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
-    except Exception as exc:  # noqa: BLE001 - the boundary: a bug, said in one line
-        if debug:
-            _traceback()
-        text = str(exc).strip().splitlines()
-        first = text[0] if text else ""
-        _say(f"ltlplan: internal error: {type(exc).__name__}{': ' + first[:300] if first else ''} "
-             "(this is a bug; rerun with --debug or LTLPLAN_DEBUG=1 for the traceback and report it)")
-        return EXIT_INTERNAL
+    if not isinstance(exc, Exception):  # pragma: no cover - GeneratorExit and the like
+        raise exc
+    # the boundary: a bug, said in one line
+    if debug:
+        _traceback()
+    text = str(exc).strip().splitlines()
+    first = text[0] if text else ""
+    _say(f"ltlplan: internal error: {type(exc).__name__}{': ' + first[:300] if first else ''} "
+         "(this is a bug; rerun with --debug or LTLPLAN_DEBUG=1 for the traceback and report it)")
+    return EXIT_INTERNAL
 
 
 def describe_os_error(exc: OSError) -> str:

@@ -43,6 +43,9 @@ def exit_code_of(exc: BaseException) -> int:
 
 
 def _raise_terminated(signum, frame):
+    from .._startup import note_signal
+
+    note_signal(signum)
     raise Terminated(signum)
 
 
@@ -59,7 +62,9 @@ def handle_signals() -> Iterator[None]:
     old_int = signal.getsignal(signal.SIGINT)
     old_term = signal.getsignal(signal.SIGTERM)
     if old_int is not signal.SIG_IGN:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        from .._startup import interrupt
+
+        signal.signal(signal.SIGINT, interrupt)  # KeyboardInterrupt, and recorded
     if old_term is not signal.SIG_IGN:
         signal.signal(signal.SIGTERM, _raise_terminated)
     try:
@@ -82,6 +87,9 @@ def deferred(reraise: bool = True) -> Iterator[list[int]]:
     old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
 
     def hold(signum, frame):
+        from .._startup import note_signal
+
+        note_signal(signum)
         pending.append(signum)
 
     for s, h in old.items():
