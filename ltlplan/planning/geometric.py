@@ -299,7 +299,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
         q0, s0 = C.initial, (S.initial if S is not None else None)
         first = mission.letter(t0, x_start) & names
         q0 = stepC(q0, first)
-        if S is not None:
+        if stepS is not None:
             s0 = stepS(s0, first)
     else:
         q0, s0 = start
@@ -433,8 +433,8 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
             break
         exact = u is start_node or at is not None
         if exact:
-            hx, hy = (float(p0[0]), float(p0[1])) if u is start_node else track_point[at]
-        succ = []
+            hx, hy = (float(p0[0]), float(p0[1])) if at is None else track_point[at]
+        succ: list[tuple[tuple, float, tuple]] = []
         # leaving a tracking point first reads the cell's letter
         base = (q, s)
         here_letter = cur
@@ -509,6 +509,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
                                         p0, x_start, q0, s0, first, other_rows, speed, C)
         except _NoCorridor:
             corridor = None  # the chain of cells below always exists
+    stages: list = []
     if corridor is not None:
         stages, path, cur = corridor
     else:
@@ -540,7 +541,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
                     break
 
         # -- stages --------------------------------------------------------------------------------
-        stages: list = []
+        stages = []
         q, s = q0, s0
         cur = first
         at = None
@@ -899,7 +900,7 @@ def corridor(a, b, allowed, reach: float):
         raise _NoCorridor("the segment touches the outside of the allowed space")
     # a narrower rectangle may reach further past the ends (a wall converging behind the
     # start): keep the one whose ends are deepest inside
-    best = None
+    best: tuple[float, float, float, float, float] | None = None
     for f in (1.0, 0.8, 0.6, 0.4):
         t1, t2 = f * w1, f * w2
         a1 = min(reach, low(rect(-reach, 0, -t1, t2), lambda s, t: -s))
@@ -907,6 +908,7 @@ def corridor(a, b, allowed, reach: float):
         depth = min(a1, a2, t1, t2)
         if best is None or depth > best[0] * (1 + 1e-9):
             best = (depth, a1, a2, t1, t2)
+    assert best is not None
     depth, a1, a2, t1, t2 = best
     if depth <= 1e-9 * max(1.0, reach):
         raise _NoCorridor("an end of the segment touches the outside of the allowed space")
@@ -1174,7 +1176,7 @@ def _simplify(sets: list[dict], steps, cells, cell_letter, p0) -> list[dict]:
             if changed:
                 break
     # merge consecutive sets into their hull when it stays in the path's cells of one letter
-    path_cells = {}
+    path_cells: dict[frozenset, set[int]] = {}
     for kind, c, nm, node in steps:
         if kind != "track":
             path_cells.setdefault(cell_letter[c], set()).add(c)

@@ -35,6 +35,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import networkx as nx
 import numpy as np
@@ -63,7 +64,7 @@ class Cell:
     """
 
     index: int
-    polygon: object
+    polygon: Any
     label: frozenset
     normals: np.ndarray = field(repr=False)
     offsets: np.ndarray = field(repr=False)
@@ -114,7 +115,8 @@ def halfplanes(poly) -> tuple[np.ndarray, np.ndarray]:
 
     hull = orient(poly.convex_hull, sign=1.0)
     pts = np.asarray(hull.exterior.coords)[:-1]
-    normals, offsets = [], []
+    normals: list[np.ndarray] = []
+    offsets: list[float] = []
     for a, b in zip(pts, np.roll(pts, -1, axis=0)):
         e = b - a
         length = float(np.hypot(*e))
@@ -253,12 +255,13 @@ def _grid(P, tol_area: float) -> list:
     import shapely
     from shapely.geometry import box
 
-    xs, ys = set(), set()
+    xset: set[float] = set()
+    yset: set[float] = set()
     for ring in [P.exterior, *P.interiors]:
         for x, y in ring.coords:
-            xs.add(round(float(x), 12))
-            ys.add(round(float(y), 12))
-    xs, ys = sorted(xs), sorted(ys)
+            xset.add(round(float(x), 12))
+            yset.add(round(float(y), 12))
+    xs, ys = sorted(xset), sorted(yset)
     rects = [box(a, c, b, d) for a, b in zip(xs, xs[1:]) if b - a > 1e-12
              for c, d in zip(ys, ys[1:]) if d - c > 1e-12]
     out = []
@@ -305,7 +308,8 @@ def decompose(bounds, obstacles, regions, *, min_area: float | None = None,
 
     tol_area = min_area if min_area is not None else 1e-12 * bounds.area
     free = bounds.difference(unary_union(list(obstacles))) if obstacles else bounds
-    pieces = [(p, frozenset()) for p in polygons_of(free) if p.area > tol_area]
+    pieces: list[tuple[Any, frozenset[str]]] = [(p, frozenset()) for p in polygons_of(free)
+                                                if p.area > tol_area]
     for name in sorted(regions):
         R = regions[name]
         new = []
@@ -316,7 +320,7 @@ def decompose(bounds, obstacles, regions, *, min_area: float | None = None,
             for g, lab2 in ((P.intersection(R), lab | {name}), (P.difference(R), lab)):
                 new.extend((q, lab2) for q in polygons_of(g) if q.area > tol_area)
         pieces = new
-    out: list[Cell] = []
+    out: list[tuple[Any, frozenset[str]]] = []
     for P, lab in pieces:
         P = P.buffer(0)
         polys = []

@@ -148,11 +148,11 @@ class Workspace:
         refine = dict(clipped)
         for k, r in (refinements or {}).items():
             refine["\x00" + k] = r.intersection(B)
-        cells = decompose(B, list(inflated.values()), refine)
+        raw = decompose(B, list(inflated.values()), refine)
         cells = tuple(Cell(index=c.index, polygon=c.polygon,
                            label=frozenset(n for n in c.label if not n.startswith("\x00")),
                            normals=c.normals, offsets=c.offsets, centre=c.centre, radius=c.radius)
-                      for c in cells)
+                      for c in raw)
         graph = cell_graph(list(cells))
         return cls(states=tuple(states), state_names=tuple(state_names),
                    bounds=(xmin, xmax, ymin, ymax), clearance=float(clearance),
@@ -241,7 +241,7 @@ def clip_rows(bounds, A2: np.ndarray, lower: np.ndarray, upper: np.ndarray):
     return Polygon([tuple(p) for p in pts]).buffer(0)
 
 
-def planar_polygon(region, states: tuple[int, int], bounds) -> tuple[Any, bool]:
+def planar_polygon(region, states: tuple[int, ...], bounds) -> tuple[Any, bool]:
     """(planar polygon or None, whether the region also has rows over other states).
 
     None when the region is not geometric in the plane of ``states`` (no planar row, or a row
@@ -324,7 +324,7 @@ def implicit_obstacles(safe, predicates: Mapping, regions: Mapping) -> dict[str,
     >>> implicit_obstacles(ltlplan.parse("G (a & !obs)"), preds, regions)
     {'obs': (0, 1)}
     """
-    out = {}
+    out: dict[str, tuple[int, ...]] = {}
     for name in sorted(_kept_false(safe)):
         p = predicates.get(name)
         if p is None or p.kind != "inside":
