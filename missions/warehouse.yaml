@@ -1,8 +1,8 @@
 # A warehouse robot (double integrator: positions px py, velocities vx vy, accelerations ax ay)
 # picks at shelf A, then at shelf B, then drops off at the dock, never touching a shelf.
 # The shelves are obstacles of the workspace: the planner routes through the aisles (convex
-# cells of the free space), and each stage's safe set is an obstacle-free cell, so the barrier
-# keeps the robot off the shelves instead of only watching them.  All values are OURS.
+# cells of the free space), and each stage's safe set is an obstacle-free rectangle along the
+# route, so the barrier keeps the robot off the shelves instead of only watching them.  All values are OURS.
 name: warehouse
 description: Pick at A, then at B, then drop off at the dock, through the aisles.
 

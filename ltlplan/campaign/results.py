@@ -299,6 +299,7 @@ def plot_satisfaction_map(campaign, rows: Sequence[Mapping[str, Any]], path: Pat
     x_lo, x_hi = np.nanmin(xs) - pad_x, np.nanmax(xs) + pad_x
     y_lo, y_hi = np.nanmin(ys) - pad_y, np.nanmax(ys) + pad_y
     _draw_safe_set(ax, mission, i, j, (x_lo, x_hi), (y_lo, y_hi))
+    _draw_workspace(ax, mission, i, j)
     _draw_references(ax, mission, i, j)
     # several samples at one point: spread them on a small ring so each is visible
     spread = np.zeros((len(rows), 2))
@@ -355,6 +356,19 @@ def _draw_safe_set(ax, mission, i: int, j: int, xl, yl) -> None:
         ax.contour(gx, gy, inside.reshape(X.shape).astype(float), levels=[0.5], colors="tab:green",
                    linewidths=1.0, zorder=1)
     ax.plot([], [], color="#cde9cd", lw=6, label="safe set (shaded)")
+
+
+def _draw_workspace(ax, mission, i: int, j: int) -> None:
+    """The mission's workspace (bounds, obstacles with their clearance, regions) under the
+    squares, when the map's two coordinates are the workspace's position states."""
+    ws = getattr(mission, "workspace", None)
+    if ws is None or {i, j} != set(ws.states):
+        return
+    from ..report.plots import draw_workspace
+
+    draw_workspace(ax, ws, cells=False, order=(0, 1) if (i, j) == tuple(ws.states) else (1, 0),
+                   zorder=1.5)
+    ax.plot([], [], color="#505050", lw=6, label="obstacles (clearance dashed)")
 
 
 def _safe_regions(mission) -> list:

@@ -39,7 +39,7 @@ from ..execute.stats import goal_distance, goal_predicate
 _log = logging.getLogger("ltlplan.report")
 
 __all__ = ["write_plots", "plot_states", "plot_tracking_error", "plot_control", "plot_critic",
-           "plot_automaton", "plot_map", "polygon_2d", "PLOT_FILES"]
+           "plot_automaton", "plot_map", "draw_workspace", "polygon_2d", "PLOT_FILES"]
 
 PLOT_FILES = {
     "states.png": "states against the references, with the safety set",
@@ -817,6 +817,63 @@ def plot_automaton(result):
     return fig
 
 
+def draw_workspace(ax, ws, *, cells: bool = True, regions: bool = True,
+                   order: tuple[int, int] = (0, 1), zorder: float = 1.0) -> None:
+    """Draw a workspace on ``ax``: its bounds, the obstacles (dark) with their clearance (light,
+    dashed), optionally the convex cells and the region polygons.
+
+    Used by ``map.png`` and by the campaign's satisfaction map.  ``order`` says which workspace
+    coordinate is on the horizontal axis: ``(0, 1)`` (``ws.state_names`` as x, y) or ``(1, 0)``.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from shapely.geometry import box
+    >>> from ltlplan.workspace import Workspace
+    >>> ws = Workspace.from_geometry((0, 1), ("px", "py"), (-5, 5, -5, 5), clearance=0.5,
+    ...                              obstacles={"wall": box(-1, -5, 1, 3)}, regions={})
+    >>> fig, ax = plt.subplots()
+    >>> draw_workspace(ax, ws)
+    >>> len(ax.patches) >= 3  # bounds, the inflated wall, the wall (and the cells)
+    True
+    >>> plt.close(fig)
+    """
+    o = list(order)
+
+    def xy(coords):
+        return np.asarray(coords)[:, :2][:, o]
+
+    xmin, xmax, ymin, ymax = ws.bounds
+    corners = np.array([(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)])
+    ax.add_patch(_mpl_polygon(corners[:, o], fill=False, edgecolor="black", linewidth=1.5,
+                              zorder=zorder))
+    if cells:
+        for c in ws.cells:
+            ax.add_patch(_mpl_polygon(xy(c.polygon.exterior.coords), fill=False,
+                                      edgecolor="#b0b0b0", linewidth=0.5, zorder=zorder))
+    for k, poly in ws.inflated.items():
+        ax.add_patch(_mpl_polygon(xy(poly.exterior.coords), facecolor="#e0e0e0",
+                                  edgecolor="#909090", linestyle="--", linewidth=0.8,
+                                  zorder=zorder))
+    for k, poly in ws.obstacles.items():
+        ax.add_patch(_mpl_polygon(xy(poly.exterior.coords), facecolor="#505050",
+                                  edgecolor="black", linewidth=0.8, zorder=zorder))
+    if not regions:
+        return
+    for i, (k, poly) in enumerate(sorted(ws.regions.items())):
+        if poly.is_empty or poly.area >= 0.999 * (xmax - xmin) * (ymax - ymin):
+            continue  # an arena as large as the bounds says nothing on the map
+        color = _COLORS[i % len(_COLORS)]
+        for g in getattr(poly, "geoms", [poly]):
+            ax.add_patch(_mpl_polygon(xy(g.exterior.coords), facecolor=color, alpha=0.25,
+                                      edgecolor=color, linewidth=1.0, zorder=zorder))
+        c = xy([poly.representative_point().coords[0]])[0]
+        ax.annotate(k, (c[0], c[1]), ha="center", va="center", fontsize=8, color=color,
+                    zorder=zorder)
+
+
 def plot_map(result):
     """The workspace map of a run (``map.png``); needs ``result.plan.workspace``."""
     plan = result.plan
@@ -824,26 +881,7 @@ def plot_map(result):
     fig = _figure(8.0, 7.0)
     ax = fig.add_subplot(1, 1, 1)
     xmin, xmax, ymin, ymax = ws.bounds
-    ax.add_patch(_mpl_polygon([(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)],
-                              fill=False, edgecolor="black", linewidth=1.5))
-    for c in ws.cells:
-        ax.add_patch(_mpl_polygon(list(c.polygon.exterior.coords), fill=False,
-                                  edgecolor="#b0b0b0", linewidth=0.5))
-    for k, poly in ws.inflated.items():
-        ax.add_patch(_mpl_polygon(list(poly.exterior.coords), facecolor="#e0e0e0",
-                                  edgecolor="#909090", linestyle="--", linewidth=0.8))
-    for k, poly in ws.obstacles.items():
-        ax.add_patch(_mpl_polygon(list(poly.exterior.coords), facecolor="#505050",
-                                  edgecolor="black", linewidth=0.8))
-    for i, (k, poly) in enumerate(sorted(ws.regions.items())):
-        if poly.is_empty or poly.area >= 0.999 * (xmax - xmin) * (ymax - ymin):
-            continue  # an arena as large as the bounds says nothing on the map
-        color = _COLORS[i % len(_COLORS)]
-        for g in getattr(poly, "geoms", [poly]):
-            ax.add_patch(_mpl_polygon(list(g.exterior.coords), facecolor=color, alpha=0.25,
-                                      edgecolor=color, linewidth=1.0))
-        c = poly.representative_point()
-        ax.annotate(k, (c.x, c.y), ha="center", va="center", fontsize=8, color=color)
+    draw_workspace(ax, ws)
     path = np.array([ws.cells[c].centre for c in plan.cell_path]) if plan.cell_path else None
     if path is not None:
         ax.plot(path[:, 0], path[:, 1], color="tab:blue", linewidth=0.8, linestyle=":",
