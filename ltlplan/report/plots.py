@@ -118,16 +118,21 @@ def _section(poly, dims=(0, 1)) -> np.ndarray | None:
                       np.asarray(poly.upper)[on_plane])
 
 
-#: most samples of a segment drawn as a line (min/max per bucket kept, so peaks stay visible)
-MAX_PLOT_POINTS = 4000
+#: most samples of a run drawn (min/max per bucket of every column kept, so peaks stay
+#: visible), shared by its segments in proportion to their samples: a run of many stages is
+#: drawn with as many points as one long stage (a few per pixel of a panel's width)
+MAX_PLOT_POINTS = 12000
+#: fewest samples a segment is thinned to (a short stage among long ones keeps its shape)
+MIN_SEGMENT_POINTS = 400
 #: most event instants drawn in the zoom of the control plot
 MAX_ZOOM_EVENTS = 60
 
 
 def thin_indices(t: np.ndarray, columns, max_points: int = MAX_PLOT_POINTS) -> np.ndarray:
-    """Indices of at most about ``max_points`` samples that draw like all of them: the first and
-    last, and in each of ``max_points // 2`` buckets of consecutive samples the minimum and the
-    maximum of every column (a min/max envelope, so spikes and steps are not lost).
+    """Indices of at most ``max_points + 2`` samples that draw like all of them: the first and
+    last, and in each of ``max_points // (2 * columns)`` buckets of consecutive samples the
+    minimum and the maximum of every column (a min/max envelope, so spikes and steps are not
+    lost; the bucket count is shared by the columns, which all keep their own extremes).
 
     Examples
     --------
@@ -139,11 +144,12 @@ def thin_indices(t: np.ndarray, columns, max_points: int = MAX_PLOT_POINTS) -> n
     n = len(t)
     if n <= max_points:
         return np.arange(n)
-    buckets = max(1, max_points // 2)
+    cols = [np.asarray(col, dtype=float).reshape(n, -1) for col in columns]
+    width = max(1, sum(c.shape[1] for c in cols))
+    buckets = max(1, max_points // (2 * width))
     edges = np.linspace(0, n, buckets + 1).astype(int)
     keep = [np.array([0, n - 1])]
-    for col in columns:
-        c = np.asarray(col, dtype=float).reshape(n, -1)
+    for c in cols:
         for j in range(c.shape[1]):
             v = np.where(np.isfinite(c[:, j]), c[:, j], 0.0)
             starts = edges[:-1]
@@ -168,17 +174,16 @@ def _reduce_arg(v: np.ndarray, edges: np.ndarray, arg) -> np.ndarray:
 
 
 class _ThinResult:
-    """A controller result seen through the kept sample indices (for ``u_hat``)."""
+    """A controller result seen through the kept sample indices: its per-sample arrays (``t``,
+    ``u_hat``, the Bellman errors...) at the kept samples, everything else as it is."""
 
     def __init__(self, result, idx: np.ndarray, n: int) -> None:
         self._r, self._idx, self._n = result, idx, n
 
     def __getattr__(self, name):
         value = getattr(self._r, name)
-        if name == "u_hat" and value is not None:
-            a = np.asarray(value, float)
-            if a.shape[:1] == (self._n,):
-                return a[self._idx]
+        if isinstance(value, np.ndarray) and value.shape[:1] == (self._n,) and name != "event_times":
+            return value[self._idx]
         return value
 
 
@@ -197,7 +202,17 @@ def _thin(seg, max_points: int | None = None):
     if err.shape[:1] == (n,):
         changes["tracking_error"] = err[idx]
     if seg.result is not None:
-        changes["result"] = _ThinResult(seg.result, idx, n)
+        r_t = getattr(seg.result, "t", None)
+        r_n = len(r_t) if r_t is not None and np.ndim(r_t) == 1 else 0
+        if r_n == n:
+            changes["result"] = _ThinResult(seg.result, idx, n)
+        elif r_n > max_points:  # its own samples: thinned by its own times
+            changes["result"] = _ThinResult(seg.result, np.unique(np.linspace(0, r_n - 1, max_points)
+                                                                   .astype(int)), r_n)
+    ct, W = seg.critic_t, seg.critic_history
+    if ct is not None and W is not None and len(ct) > max_points and len(ct) == len(W):
+        cidx = thin_indices(np.asarray(ct, float), [W], max_points)
+        changes["critic_t"], changes["critic_history"] = np.asarray(ct)[cidx], np.asarray(W)[cidx]
     try:
         return dataclasses.replace(seg, **changes)
     except (TypeError, ValueError):  # pragma: no cover - a segment type we do not know
@@ -208,12 +223,16 @@ _THINNED: list = []  # (segments, max points, thinned): the last result's, reuse
 
 
 def _segments(result):
-    """The segments to draw, each thinned to at most about :data:`MAX_PLOT_POINTS` samples, so
-    that a long or many-stage run plots in a few seconds."""
+    """The segments to draw, thinned to :data:`MAX_PLOT_POINTS` samples in all (shared in
+    proportion to their samples, at least :data:`MIN_SEGMENT_POINTS` each), so that a long or
+    many-stage run plots in a few seconds."""
     segs = result.segments
     if _THINNED and _THINNED[0][0] is segs and _THINNED[0][1] == MAX_PLOT_POINTS:
         return list(_THINNED[0][2])
-    out = [_thin(s) for s in segs if len(s.t)]
+    total = sum(len(s.t) for s in segs)
+    out = [_thin(s, len(s.t) if total <= MAX_PLOT_POINTS else
+                 max(MIN_SEGMENT_POINTS, MAX_PLOT_POINTS * len(s.t) // total))
+           for s in segs if len(s.t)]
     _THINNED[:] = [(segs, MAX_PLOT_POINTS, tuple(out))]
     return out
 

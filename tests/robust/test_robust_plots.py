@@ -41,3 +41,17 @@ def test_short_segments_are_drawn_as_they_are():
     res = ltlplan.run(QUICK)
     for full, s in zip([s for s in res.segments if len(s.t)], plots._segments(res)):
         assert s is full
+
+
+def test_a_many_stage_run_shares_one_budget_and_keeps_each_segments_extremes():
+    res = _long(ltlplan.run(QUICK), 20_000)
+    many = dataclasses.replace(res, segments=tuple(
+        dataclasses.replace(s, index=k, critic_t=s.t, critic_history=np.stack([s.x[:, 0]] * 3, axis=1))
+        for k, s in enumerate(res.segments * 6)))
+    thin = plots._segments(many)
+    budget = max(plots.MAX_PLOT_POINTS * 20_000 // sum(len(s.t) for s in many.segments),
+                 plots.MIN_SEGMENT_POINTS)
+    assert sum(len(s.t) for s in thin) <= len(thin) * (budget + 2) < sum(len(s.t) for s in many.segments) / 10
+    for full, s in zip(many.segments, thin):
+        assert s.x[:, 0].max() == full.x[:, 0].max() == 7.0  # the spike of every segment
+        assert len(s.critic_t) <= budget + 2 and s.critic_history[:, 0].max() == 7.0
