@@ -19,7 +19,8 @@
 * At the end (also after Ctrl-C) ``summary.json`` and the plots are written from ``runs.csv``.
 
 Worker processes use one BLAS thread (``OPENBLAS_NUM_THREADS`` and friends, set before they
-start): the runs work on small matrices, where BLAS threads only cost time.
+start; in a worker started without them, :func:`~ltlplan.campaign.task.one_blas_thread` sets it
+at the first task): the runs work on small matrices, where BLAS threads only cost time.
 """
 
 from __future__ import annotations

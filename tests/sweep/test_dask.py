@@ -6,6 +6,12 @@ processes on 127.0.0.1 (free ports), torn down after the tests.
 * a worker killed (SIGKILL) while it holds tasks: every run still appears exactly once, with the
   same rows;
 * ``--resume`` runs only the missing runs; Ctrl-C leaves whole rows.
+
+The machine may be loaded (other test runs, benchmarks): every wait for something that will
+happen (a process starting, a connection, rows appearing, processes ending) has a generous
+deadline and ends as soon as the thing happens; Dask's own connection timeouts are raised
+likewise (:data:`PATIENT`), in this process and in the processes started here.  Nothing waits
+for a fixed time that assumes a fast machine.
 """
 
 from __future__ import annotations
@@ -28,6 +34,23 @@ from ltlplan.cli import main  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER = ROOT / "missions" / "paper_example.yaml"
+
+#: seconds to wait for what will happen (on an idle machine: a few seconds at most)
+START = 300.0
+
+#: Dask settings for a loaded machine: a connection is declared dead only after 5 minutes
+#: without an answer (the default 30 s lost workers under load: rows "worker-lost"), and a
+#: worker waits that long for its scheduler
+PATIENT = {"distributed.comm.timeouts.connect": "300s", "distributed.comm.timeouts.tcp": "300s",
+           "distributed.scheduler.worker-ttl": "15 minutes"}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _patient_dask():
+    import dask
+
+    with dask.config.set(PATIENT):
+        yield
 
 CAMPAIGN = f"""
 mission: {PAPER}
@@ -55,6 +78,8 @@ def _env() -> dict:
     env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         env[var] = "1"
+    for key, value in PATIENT.items():  # dask reads DASK_A__B_C for a.b-c
+        env["DASK_" + key.upper().replace(".", "__").replace("-", "_")] = value
     return env
 
 
@@ -91,11 +116,12 @@ class Cluster:
         # --no-nanny: the process started here is the worker itself (killing it kills the worker)
         return self._start(name, [sys.executable, "-m", "distributed.cli.dask_worker", self.address,
                                   "--no-nanny", "--nthreads", "1", "--name", name,
-                                  "--host", "127.0.0.1", "--no-dashboard", "--death-timeout", "60"])
+                                  "--host", "127.0.0.1", "--no-dashboard",
+                                  "--death-timeout", f"{START:g}"])
 
-    def client(self, n_workers: int, timeout: float = 60.0):
-        c = distributed.Client(self.address, timeout="30s")
-        c.wait_for_workers(n_workers, timeout=timeout)
+    def client(self, n_workers: int):
+        c = distributed.Client(self.address, timeout=f"{START:g}s")
+        c.wait_for_workers(n_workers, timeout=START)
         return c
 
     def close(self) -> None:
@@ -105,7 +131,7 @@ class Cluster:
                     os.killpg(p.pid, signal.SIGTERM)
                 except ProcessLookupError:
                     pass
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 60
         for p in self.procs.values():
             try:
                 p.wait(timeout=max(0.1, deadline - time.monotonic()))
@@ -140,9 +166,13 @@ def _strip(rows):
 
 @pytest.fixture(scope="module")
 def remote_rows(cluster, campaign_file, tmp_path_factory):
+    import ltlplan.campaign.engine as engine
+
     out = tmp_path_factory.mktemp("remote")
-    code = main(["sweep", str(campaign_file), "--scheduler", cluster.address, "--out", str(out),
-                 "-q", "--no-plots"])
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(engine, "CONNECT_TIMEOUT", START)  # a scheduler that runs: it will answer
+        code = main(["sweep", str(campaign_file), "--scheduler", cluster.address, "--out", str(out),
+                     "-q", "--no-plots"])
     assert code in (0, 1)
     return code, read_rows(out / "runs.csv", load_campaign(campaign_file, validate=False).keys), out
 
@@ -176,7 +206,7 @@ def test_killed_worker_every_run_exactly_once(cluster, campaign_file, remote_row
         res = sweep(load_campaign(campaign_file), client=client, out=tmp_path / "kill", progress=progress,
                     plots=False)
         assert seen.get("killed") == 4 and seen["held"] >= 1  # it died holding work
-        assert victim.wait(timeout=10) == -signal.SIGKILL
+        assert victim.wait(timeout=START) == -signal.SIGKILL
     ids = [r["run_id"] for r in read_rows(tmp_path / "kill" / "runs.csv")]
     assert sorted(ids) == list(range(40))  # every run exactly once
     assert _strip(res.rows) == _strip(remote_rows[1])
@@ -223,17 +253,19 @@ def test_signal_to_the_command_leaves_whole_rows_and_no_processes(signum, code, 
                           "--out", str(out), "-q", "--no-plots"], env=_env(), cwd=str(ROOT),
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + START  # the local cluster starts, then the rows come
         while time.monotonic() < deadline:
             if (out / "runs.csv").exists() and (out / "runs.csv").read_text().count("\n") >= 4:
                 break
             assert p.poll() is None, p.communicate()
             time.sleep(0.05)
+        else:
+            pytest.fail(f"no 3 rows in {START:g} s")
         if group:  # as Ctrl-C in a terminal: the command and its worker processes
             os.killpg(p.pid, signum)
         else:
             p.send_signal(signum)
-        _, err = p.communicate(timeout=60)
+        _, err = p.communicate(timeout=START)
     finally:
         if p.poll() is None:
             os.killpg(p.pid, signal.SIGKILL)
@@ -248,7 +280,7 @@ def test_signal_to_the_command_leaves_whole_rows_and_no_processes(signum, code, 
     s = json.loads((out / "summary.json").read_text())
     assert s["interrupted"] is True and s["runs"] == len(rows) and not (out / ".ltlplan-sweep.lock").exists()
     # the local cluster went with the command: nothing is left in its process group
-    deadline = time.monotonic() + 15
+    deadline = time.monotonic() + START
     while time.monotonic() < deadline:
         try:
             os.killpg(p.pid, 0)
@@ -263,22 +295,24 @@ def test_signal_to_the_command_leaves_whole_rows_and_no_processes(signum, code, 
 def test_scheduler_without_workers_or_unreachable_is_exit_2(campaign_file, tmp_path, capsys, monkeypatch):
     import ltlplan.campaign.engine as engine
 
-    monkeypatch.setattr(engine, "WAIT_FOR_WORKERS", 1.0)
-    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", 2.0)
+    monkeypatch.setattr(engine, "WAIT_FOR_WORKERS", 1.0)  # no worker will ever come
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", START)  # the scheduler will answer
     lonely = Cluster()  # a scheduler, no workers
     try:
-        deadline = time.monotonic() + 60  # wait until it listens (slow to start on a busy machine)
+        deadline = time.monotonic() + START  # wait until it listens (slow to start on a busy machine)
         while time.monotonic() < deadline:
             try:
-                socket.create_connection(("127.0.0.1", lonely.port), timeout=1).close()
+                socket.create_connection(("127.0.0.1", lonely.port), timeout=5).close()
                 break
             except OSError:
+                assert lonely.procs["scheduler"].poll() is None, "the scheduler did not start"
                 time.sleep(0.1)
         code = main(["sweep", str(campaign_file), "--scheduler", lonely.address, "--out", str(tmp_path / "a"),
                      "-q"])
         assert code == 2 and "has no workers" in capsys.readouterr().err
     finally:
         lonely.close()
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", 2.0)  # nothing listens there: it never answers
     code = main(["sweep", str(campaign_file), "--scheduler", f"tcp://127.0.0.1:{_free_port()}",
                  "--out", str(tmp_path / "b"), "-q"])
     err = capsys.readouterr().err
