@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import textwrap
-
 import numpy as np
 import pytest
 
@@ -11,23 +9,13 @@ from ltlplan.control import base
 from ltlplan.control.base import LearningResult
 from ltlplan.errors import ControllerError
 
-MISSION = textwrap.dedent("""\
-    name: plugin
-    system: {model: double_integrator_2d}
-    initial_state: {px: 0.0, py: 0.0, vx: 0.0, vy: 0.0}
-    trajectories:
-      a: {type: constant, point: {px: 1.0, py: 0.0, vx: 0.0, vy: 0.0}}
-      b: {type: constant, point: {px: 1.0, py: 1.0, vx: 0.0, vy: 0.0}}
-    regions:
-      arena: {type: box, bounds: {px: [-5, 5], py: [-5, 5], vx: [-5, 5], vy: [-5, 5]}}
-    predicates:
-      pa: {track: a, epsilon: 0.2, states: [px, py]}
-      pb: {track: b, epsilon: 0.2, states: [px, py]}
-      inside: {inside: arena}
-    specification: {cosafe: "F (pa & F pb)", safe: "G inside"}
-    controller: {name: test-minimal-pd, params: {gain: 4.0}}
-    simulation: {stage_time: 8, total_time: 30, hold_time: 0.5}
-    """)
+@pytest.fixture
+def plugin_mission(two_targets_mission):
+    """Visit a then b in the arena with the plugin controller below."""
+    return two_targets_mission("plugin", '{cosafe: "F (pa & F pb)", safe: "G inside"}', """\
+        controller: {name: test-minimal-pd, params: {gain: 4.0}}
+        simulation: {stage_time: 8, total_time: 30, hold_time: 0.5}
+        """)
 
 
 class MinimalPD:
@@ -96,12 +84,11 @@ def test_wrong_shapes_are_controller_errors(kw, what):
         LearningResult(**kw)
 
 
-def test_a_plugin_controller_runs_a_mission_without_critic_png_or_warnings(plugin, tmp_path,
-                                                                          capfd):
+def test_a_plugin_controller_runs_a_mission_without_critic_png_or_warnings(plugin, plugin_mission,
+                                                                          tmp_path, capfd):
     from ltlplan.cli import main
 
-    mission = tmp_path / "plugin.yaml"
-    mission.write_text(MISSION, encoding="utf-8")
+    mission = plugin_mission
     out = tmp_path / "out"
     code = main(["run", str(mission), "--out", str(out), "-q"])
     captured = capfd.readouterr()
@@ -116,12 +103,10 @@ def test_a_plugin_controller_runs_a_mission_without_critic_png_or_warnings(plugi
     assert rep["complete"] is True and rep["exit_code"] == 0
 
 
-def test_short_reprs(plugin, tmp_path):
+def test_short_reprs(plugin, plugin_mission, tmp_path):
     import ltlplan
 
-    path = tmp_path / "plugin.yaml"
-    path.write_text(MISSION, encoding="utf-8")
-    mission = ltlplan.load_mission(path)
+    mission = ltlplan.load_mission(plugin_mission)
     plan = ltlplan.plan(mission)
     result = ltlplan.run(mission, out_dir=tmp_path / "out", plots=False)
     texts = {"mission": repr(mission), "spec": repr(mission.specification), "plan": repr(plan),
@@ -135,7 +120,8 @@ def test_short_reprs(plugin, tmp_path):
     assert "verdict=" in texts["result"] and "segments=" in texts["result"]
 
 
-def test_warnings_and_controller_notes_are_logged(plugin, tmp_path, caplog, monkeypatch):
+def test_warnings_and_controller_notes_are_logged(plugin, plugin_mission, tmp_path, caplog,
+                                                 monkeypatch):
     import logging
 
     import ltlplan
@@ -146,8 +132,7 @@ def test_warnings_and_controller_notes_are_logged(plugin, tmp_path, caplog, monk
             return LearningResult(r.t, r.x, r.u, notes=("a note from the controller",))
 
     monkeypatch.setitem(base._REGISTRY, "test-minimal-pd", Noted)
-    path = tmp_path / "plugin.yaml"
-    path.write_text(MISSION, encoding="utf-8")
+    path = plugin_mission
     with caplog.at_level(logging.INFO, logger="ltlplan"):
         ltlplan.run(path, out_dir=tmp_path / "out", plots=False)
     notes = [r for r in caplog.records if r.name == "ltlplan.control"]
