@@ -713,26 +713,27 @@ class Automaton:
         plain = all(_atom_text(x) == x for x in self._order)
         pieces = [", " + x for x in jl]
         last = self.num_states - 1
+
+        def record(s: int, cubes: list[tuple[int, ...]]) -> str:
+            return (f'{{"to": {s}, "guard": {quote(text_of(cubes, tl))}, "cubes": ['
+                    + ", ".join(["[" + ", ".join(map(jl.__getitem__, cube)) + "]" for cube in cubes])
+                    + "]}")
+
         for q in self.states:
-            records = []
-            merged = None
-            for s, paths in (self._paths(q, pieces).items() if plain else ()):
-                if len(paths) == 1:
-                    p = paths[0]
-                    guard = p[3:-1].replace('", "', " & ") if p else "true"
-                    records.append(f'{{"to": {s}, "guard": "{guard}", "cubes": [[{p[2:]}]]}}')
-                    continue
-                if merged is None:
-                    merged = dict(self._compute_edges(q))
-                cubes = merged[s]
-                records.append(f'{{"to": {s}, "guard": {quote(text_of(cubes, tl))}, "cubes": ['
-                               + ", ".join(["[" + ", ".join(map(jl.__getitem__, cube)) + "]"
-                                            for cube in cubes]) + "]}")
             if not plain:
-                records = [f'{{"to": {s}, "guard": {quote(text_of(cubes, tl))}, "cubes": ['
-                           + ", ".join(["[" + ", ".join(map(jl.__getitem__, cube)) + "]"
-                                        for cube in cubes]) + "]}"
-                           for s, cubes in self._compute_edges(q)]
+                records = [record(s, cubes) for s, cubes in self._compute_edges(q)]
+            else:
+                records = []
+                merged = None
+                for s, paths in self._paths(q, pieces).items():
+                    if len(paths) == 1:
+                        p = paths[0]
+                        guard = p[3:-1].replace('", "', " & ") if p else "true"
+                        records.append(f'{{"to": {s}, "guard": "{guard}", "cubes": [[{p[2:]}]]}}')
+                    else:
+                        if merged is None:
+                            merged = dict(self._compute_edges(q))
+                        records.append(record(s, merged[s]))
             line = (f'    {{"id": {q}, "accepting": {"true" if q in accepting else "false"}, '
                     f'"edges": [{", ".join(records)}]}}')
             yield line if q == last else line + ","
