@@ -320,18 +320,31 @@ class Automaton:
         nodes = self._nodes
         groups: dict[int, list[str]] = {}
         root = self._roots[state]
-        if len(self._order) < 400:  # a path tests each atom at most once: recursion is safe
-            def walk(r: int, text: str) -> None:
-                if r < 0:
-                    g = groups.get(~r)
-                    if g is None:
-                        groups[~r] = [text]
-                    else:
-                        g.append(text)
-                    return
+        if root < 0:
+            groups[~root] = [""]
+        elif len(self._order) < 400:  # a path tests each atom at most once: recursion is safe
+            get = groups.get
+
+            def walk(r: int, text: str) -> None:  # leaves handled here: half as many calls
                 level, lo, hi = nodes[r]
-                walk(lo, text + pieces[2 * level])
-                walk(hi, text + pieces[2 * level + 1])
+                low = text + pieces[2 * level]
+                if lo >= 0:
+                    walk(lo, low)
+                else:
+                    g = get(~lo)
+                    if g is None:
+                        groups[~lo] = [low]
+                    else:
+                        g.append(low)
+                high = text + pieces[2 * level + 1]
+                if hi >= 0:
+                    walk(hi, high)
+                else:
+                    g = get(~hi)
+                    if g is None:
+                        groups[~hi] = [high]
+                    else:
+                        g.append(high)
 
             walk(root, "")
         else:
@@ -488,18 +501,28 @@ class Automaton:
         if n is None:
             n = 0
             nodes = self._nodes
+            mark = [-1] * len(nodes)  # mark[r] == q: node r seen in state q's diagram
             for q in range(self.num_states):
-                seen = set()
-                stack = [self._roots[q]]
-                visited: set[int] = set()
+                r0 = self._roots[q]
+                if r0 < 0:
+                    n += 1
+                    continue
+                seen: set[int] = set()
+                stack = [r0]
+                mark[r0] = q
+                pop, push, add = stack.pop, stack.append, seen.add
                 while stack:
-                    r = stack.pop()
-                    if r < 0:
-                        seen.add(r)
-                    elif r not in visited:
-                        visited.add(r)
-                        stack.append(nodes[r][1])
-                        stack.append(nodes[r][2])
+                    _, lo, hi = nodes[pop()]
+                    if lo < 0:
+                        add(lo)
+                    elif mark[lo] != q:
+                        mark[lo] = q
+                        push(lo)
+                    if hi < 0:
+                        add(hi)
+                    elif mark[hi] != q:
+                        mark[hi] = q
+                        push(hi)
                 n += len(seen)
             self._cache["num_edges"] = n
         return n
