@@ -5,7 +5,9 @@ Run: ``python bench/events.py`` (about a minute; ``python bench/controller.py --
 too).  For each sub-problem the controller learns for ``--learn`` seconds from ``x0`` (event
 sampling, the defaults), then the learned policy is deployed from ``x0`` for ``--run`` seconds:
 
-* event-triggered: cost ``J_e``, events ``N_e``, minimum inter-event time, solver steps;
+* event-triggered, for each trigger rule (``--rules``; ``auto``, the default, deploys with the
+  model rule; ``lipschitz`` is the static rule): cost ``J_e``, events ``N_e``, minimum
+  inter-event time, solver steps;
 * periodic: the largest period whose cost is within 1 % of ``J_e`` (geometric grid, then
   bisection), i.e. the periodic sampler with the fewest samples ``N_p`` at the same cost;
 * continuous (a sample every solver step): the cost floor.
@@ -92,62 +94,91 @@ def best_period(ctrl, prob, x0, duration, target):
     return best
 
 
-def sub_problem_rows(learn: float, run: float):
+def sub_problem_rows(learn: float, run: float, rules):
+    """Learn once per sub-problem (``auto`` and ``lipschitz`` learn alike, with the Lipschitz
+    rule), then deploy the learned policy with each trigger rule."""
     rows = []
     for name, (prob, x0, kw) in sub_problems().items():
-        t = time.perf_counter()
         ctrl = BarrierActorCritic(**kw)
         lr = ctrl.learn(prob, x0, learn)
-        ev = ctrl.run(prob, x0, run)
         co = ctrl.run(prob, x0, run, sampling="continuous")
-        P, per = best_period(ctrl, prob, x0, run, 1.01 * ev.cost)
-        rows.append(dict(name=name, learn_events=lr.n_events, learn_steps=lr.n_steps,
-                         events=ev.n_events, steps=ev.n_steps, min_iet=ev.min_inter_event_time,
-                         cost_e=ev.cost, period=P, samples=per.n_events if per else None,
-                         cost_p=per.cost if per else math.nan, cost_c=co.cost,
-                         dwell=ctrl.min_dwell, secs=time.perf_counter() - t))
+        for rule in rules:
+            t = time.perf_counter()
+            ctrl.trigger = rule
+            ev = ctrl.run(prob, x0, run)
+            P, per = best_period(ctrl, prob, x0, run, 1.01 * ev.cost)
+            ctrl.period = BarrierActorCritic().period
+            rows.append(dict(name=name, rule=rule, learn_events=lr.n_events, learn_steps=lr.n_steps,
+                             events=ev.n_events, steps=ev.n_steps, min_iet=ev.min_inter_event_time,
+                             cost_e=ev.cost, period=P, samples=per.n_events if per else None,
+                             cost_p=per.cost if per else math.nan, cost_c=co.cost,
+                             dwell=ctrl.min_dwell, secs=time.perf_counter() - t))
     return rows
 
 
-def mission_rows():
+def mission_rows(rules):
+    """Per mission and rule: the largest stage share events/steps and the hold phase's."""
+    import dataclasses
+
     import ltlplan
 
     rows = []
     for path in sorted((ROOT / "missions").glob("*.yaml")):
-        res = ltlplan.run(ltlplan.load_mission(path), plots=False)
-        for seg in res.segments:
-            st = seg.stats
-            rows.append(dict(mission=path.stem, seg=seg.index, phase=seg.phase,
-                             events=st.get("events"), steps=getattr(seg.result, "n_steps", None),
-                             min_iet=st.get("min_inter_event_time"), outcome=seg.outcome))
+        base = ltlplan.load_mission(path)
+        for rule in rules:
+            params = dict(base.controller.params)
+            params["trigger"] = rule
+            m = dataclasses.replace(base, controller=dataclasses.replace(base.controller, params=params))
+            res = ltlplan.run(m, plots=False)
+            stages, hold = [], None
+            for seg in res.segments:
+                ne, ns = seg.stats.get("events"), getattr(seg.result, "n_steps", None)
+                if ne is None or not ns:
+                    continue
+                if seg.phase == "hold":
+                    hold = (ne, ns)
+                else:
+                    stages.append((ne, ns))
+            worst = max(stages, key=lambda p: p[0] / p[1]) if stages else None
+            tot = (sum(p[0] for p in stages), sum(p[1] for p in stages)) if stages else None
+            rows.append(dict(mission=path.stem, rule=rule, n_stages=len(stages), worst=worst,
+                             total=tot, hold=hold, satisfied=res.satisfied))
     return rows
+
+
+def _frac(p):
+    return "-" if p is None else f"{p[0]}/{p[1]} = {p[0] / p[1]:.2f}"
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--learn", type=float, default=30.0, help="learning time per sub-problem [s]")
     ap.add_argument("--run", type=float, default=30.0, help="deployed run from x0 [s]")
+    ap.add_argument("--rules", default="auto,lipschitz",
+                    help="comma-separated trigger rules to compare (auto, lipschitz, model)")
     ap.add_argument("--no-missions", action="store_true")
+    ap.add_argument("--no-sub-problems", action="store_true")
     a = ap.parse_args(argv)
-    print(f"events vs periodic sampling at equal cost (deployed {a.run:g} s from x0 after "
-          f"{a.learn:g} s of learning)\n")
-    print("| sub-problem | trigger events | periodic samples (period) | ratio | min iet [s] (dwell) "
-          "| cost trigger | cost periodic | cost continuous | events/steps |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for r in sub_problem_rows(a.learn, a.run):
-        ratio = r["events"] / r["samples"] if r["samples"] else math.nan
-        print(f"| {r['name']} | {r['events']} | {r['samples']} ({r['period']:.4g} s) | {ratio:.2f} | "
-              f"{r['min_iet']:.3g} ({r['dwell']:g}) | {r['cost_e']:.5g} | {r['cost_p']:.5g} | "
-              f"{r['cost_c']:.5g} | {r['events'] / r['steps']:.2f} |")
+    rules = [r.strip() for r in a.rules.split(",") if r.strip()]
+    if not a.no_sub_problems:
+        print(f"events vs periodic sampling at equal cost (deployed {a.run:g} s from x0 after "
+              f"{a.learn:g} s of learning)\n")
+        print("| sub-problem | rule | trigger events | periodic samples (period) | ratio | min iet [s] (dwell) "
+              "| cost trigger | cost periodic | cost continuous | events/steps |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
+        for r in sub_problem_rows(a.learn, a.run, rules):
+            ratio = r["events"] / r["samples"] if r["samples"] else math.nan
+            print(f"| {r['name']} | {r['rule']} | {r['events']} | {r['samples']} ({r['period']:.4g} s) | "
+                  f"{ratio:.2f} | {r['min_iet']:.3g} ({r['dwell']:g}) | {r['cost_e']:.5g} | "
+                  f"{r['cost_p']:.5g} | {r['cost_c']:.5g} | {r['events'] / r['steps']:.2f} |", flush=True)
     if a.no_missions:
         return 0
-    print("\nevents / solver steps in every mission of missions/ (default settings)\n")
-    print("| mission | segment | phase | events | steps | events/steps | min iet [s] | outcome |")
-    print("|---|---|---|---|---|---|---|---|")
-    for r in mission_rows():
-        frac = r["events"] / r["steps"] if r["steps"] else math.nan
-        print(f"| {r['mission']} | {r['seg']} | {r['phase']} | {r['events']} | {r['steps']} | "
-              f"{frac:.2f} | {r['min_iet']:.3g} | {r['outcome']} |")
+    print("\nevents / solver steps in every mission of missions/ (default settings but the rule)\n")
+    print("| mission | rule | stages | worst stage | all stages | hold | satisfied |")
+    print("|---|---|---|---|---|---|---|")
+    for r in mission_rows(rules):
+        print(f"| {r['mission']} | {r['rule']} | {r['n_stages']} | {_frac(r['worst'])} | "
+              f"{_frac(r['total'])} | {_frac(r['hold'])} | {r['satisfied']} |", flush=True)
     return 0
 
 

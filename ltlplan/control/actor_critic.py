@@ -35,6 +35,10 @@ Conventions are those of ``controller-math.md`` (sections 2-5).  In short:
   the actor's unsaturated policy ``v`` over a ball around ``X_hat`` measured at each event
   (``lipschitz="auto"``), or when ``X`` leaves that ball; never earlier than ``min_dwell``
   after the previous event (events delayed by the dwell are counted and reported in ``notes``).
+  ``trigger="model"`` (and ``"auto"`` for a learned policy) instead fires when the held actor's
+  value stops decreasing by ``model_decrease * (e_s^T Q e_s + R(u_hat))`` under the held input;
+  ``dynamic_theta`` filters either rule's slack (Girard's dynamic triggering); with a
+  tolerance, ``practical_fraction`` sets a dead zone near the reference.
 * Safeguard (``safety_guard``, event sampling): when a barrier coordinate reaches
   ``|s_i| = safety_guard`` the held input becomes the saturated push-back input (the one that
   decreases ``sum s_i^2`` over the rows near their face fastest) until every
@@ -90,6 +94,7 @@ __all__ = ["BarrierActorCritic", "Exploration", "saturation_cost", "lqr_warm_sta
 _SAMPLING = ("event", "continuous", "periodic")
 _INITS = ("lqr", "random", "zero")
 _BACKUPS = ("auto", "lqr", "none")
+_TRIGGERS = ("auto", "lipschitz", "model")
 
 
 # ---------------------------------------------------------------------- exploration
@@ -332,6 +337,31 @@ class BarrierActorCritic(ParamsMixin):
         given (the user vouches for it).
     lipschitz_safety : float
         Factor ``>= 1`` on the sampled Jacobian norm (covers the sampling error).
+    trigger : "auto", "lipschitz" or "model"
+        The event rule (README "How the trigger is derived").  ``"lipschitz"``: the static rule
+        ``gamma1 L^2 ||X_hat - X||^2 <= (1 - beta^2) e_s^T Q e_s + R(u_hat)``.  ``"model"``: fire
+        when the held actor's value ``V_a = theta_u^T phi`` stops decreasing fast enough under
+        the held input, ``Vdot_a - gamma V_a > -sigma (e_s^T Q e_s + R(u_hat))``,
+        ``sigma = model_decrease`` (computed with the model; no ``L``); where that already fails at the sample, the Lipschitz rule is used
+        until the next event.  ``"auto"`` (default): the Lipschitz rule while learning (the held
+        value is not yet a Lyapunov function, exploration perturbs the input), the model rule
+        for a learned policy (``run``).
+    model_decrease : float
+        ``sigma`` in ``(0, 1)`` of the model rule: the share of the ideal decrease
+        ``e_s^T Q e_s + R(u_hat)`` the held input must keep.
+    dynamic_theta, dynamic_rate : float or None, float
+        Dynamic triggering (Girard 2015): with ``dynamic_theta = theta`` the rule's slack ``S``
+        (``>= 0`` where the static rule keeps the input) is filtered, ``eta' = -rate eta + S``,
+        ``eta(t0) = 0``, and an event fires when ``eta + theta S < 0``.  ``None`` (default): the
+        static rule.
+    practical_fraction : float
+        In ``[0, 1)``.  With a tolerance (``TrackingProblem.tolerance``, a mission stage's goal
+        ``eps``), samples with ``e_s^T Q e_s < q_f = lambda_min(Q) rho^2``,
+        ``rho = practical_fraction * tolerance * sigma_min(D(z) A)`` (``||e_s|| <= rho`` means
+        ``||x - z|| <= practical_fraction * tolerance`` to first order), hold the zero-error input
+        until ``e_s`` leaves that ellipsoid, and the Lipschitz rule's budget is floored at
+        ``q_f``: the guarantee is practical, with an ultimate bound set by the tolerance.
+        ``0``: off.
     safety_guard : float or None
         ``|s_i|`` of a barrier coordinate at which the safeguard takes over (event sampling):
         the held input becomes the saturated input that decreases ``sum s_i^2`` over the rows
@@ -439,7 +469,10 @@ class BarrierActorCritic(ParamsMixin):
                  min_dwell: float = 1e-3, rtol: float = 1e-5, atol: float = 1e-8,
                  max_step: float = 0.2, s_max: float = 30.0, seed: int = 0,
                  lipschitz_safety: float = 1.5, safety_guard: float | None = 5.0,
-                 backup: str = "auto", certify_tol: float = 0.1, known_weights: Any = None) -> None:
+                 backup: str = "auto", certify_tol: float = 0.1, known_weights: Any = None,
+                 trigger: str = "auto", dynamic_theta: float | None = None,
+                 dynamic_rate: float = 1.0, practical_fraction: float = 0.25,
+                 model_decrease: float = 0.9) -> None:
         self.Q = Q
         self.input_bound = input_bound
         self.discount = discount
@@ -469,6 +502,11 @@ class BarrierActorCritic(ParamsMixin):
         self.backup = backup
         self.certify_tol = certify_tol
         self.known_weights = known_weights
+        self.trigger = trigger
+        self.dynamic_theta = dynamic_theta
+        self.dynamic_rate = dynamic_rate
+        self.practical_fraction = practical_fraction
+        self.model_decrease = model_decrease
 
     # ------------------------------------------------------------------ validation
     def check_params(self) -> None:
@@ -570,6 +608,18 @@ class BarrierActorCritic(ParamsMixin):
         ls = self.lipschitz_safety
         if not (_is_real(ls) and 1 <= ls and math.isfinite(ls)):
             raise ControllerError(f"lipschitz_safety must be a finite number >= 1, got {ls!r}")
+        if self.trigger not in _TRIGGERS:
+            raise ControllerError(f"trigger must be one of {list(_TRIGGERS)}, got {self.trigger!r}")
+        th = self.dynamic_theta
+        if th is not None and not (_is_real(th) and th > 0 and math.isfinite(th)):
+            raise ControllerError(f"dynamic_theta must be None (static trigger) or a finite number > 0, got {th!r}")
+        pos("dynamic_rate")
+        md = self.model_decrease
+        if not (_is_real(md) and 0 < md < 1):
+            raise ControllerError(f"model_decrease must be in (0, 1), got {md!r}")
+        pf = self.practical_fraction
+        if not (_is_real(pf) and 0 <= pf < 1):
+            raise ControllerError(f"practical_fraction must be in [0, 1), got {pf!r}")
         sg = self.safety_guard
         if sg is not None and not (_is_real(sg) and 2 <= sg < s):
             raise ControllerError(f"safety_guard must be None or in [2, s_max) = [2, {s!r}), got {sg!r}")
@@ -953,6 +1003,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     ng = eng.size
     i_s, i_z, i_th = slice(0, k), slice(k, k + n), slice(k + n, k + n + p)
     i_G, i_J = slice(k + n + p, k + n + p + ng), k + n + p + ng
+    i_eta = i_J + 1                              # the dynamic trigger's filter state
     ff = S.feedforward
     ud_cache = {"z": None, "ud": zero_m}
 
@@ -967,7 +1018,9 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     # they differ from "u", "R" (the applied ones) only while the Simplex backup is applied
     held = {"X": None, "v": zero_m, "u": zero_m, "R": 0.0, "th_u": th_u0.astype(float).copy(),
             "v_app": zero_m, "sigma": 1.0, "guard": False, "L": None, "rho2": math.inf,
-            "ud": zero_m, "lam": lam, "u_c": zero_m, "R_c": 0.0}
+            "ud": zero_m, "lam": lam, "u_c": zero_m, "R_c": 0.0, "qf": 0.0, "model": False,
+            "ball": False}
+    n_fallback = [0]
     # ---- Simplex (Seto et al. 1998): the LQR backup is applied until the learned actor is certified
     th_b = S.backup_weights()
     simplex = th_b is not None
@@ -1047,9 +1100,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             Dz[:kb] = CmC / ((zb - cb) * (Cb - zb))
         return x, Ds, zs, Dz
 
-    def rhs(t, y):
-        s = y[i_s]
-        z = y[i_z]
+    def plant_terms(s, z):
+        """``F, G`` (in s), the reference's ``z_s'``, ``e_s``, ``X`` and ``h(z)``."""
         x, Ds, zs, Dz = coords(s, z)
         fx = f(x)
         gx = g(x)
@@ -1065,7 +1117,19 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             G = Ds[:, None] * (A @ gx)
             zsd = Dz * (A @ hz)
         e = s - zs
-        X = np.concatenate((e, zs))
+        return F, G, zsd, e, np.concatenate((e, zs)), hz
+
+    def omega_of(X, Xd):
+        """``dphi Xd - gamma phi``: ``w @ omega_of(X, Xd)`` is ``Vdot - gamma V`` of ``V = w^T phi``."""
+        if quad:
+            XI, XJ = X[BI], X[BJ]
+            return XI * Xd[BJ] + XJ * Xd[BI] - gamma * (XI * XJ)
+        return basis.omega(X, Xd, gamma)
+
+    def rhs(t, y):
+        s = y[i_s]
+        z = y[i_z]
+        F, G, zsd, e, X, hz = plant_terms(s, z)
         if continuous:
             Ga = np.zeros((2 * k, m))
             Ga[:k] = G
@@ -1109,11 +1173,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         out[i_z] = hz
         th = y[i_th]
         Xd = np.concatenate((F + G @ u_c - zsd, zsd))
-        if quad:
-            XI, XJ = X[BI], X[BJ]
-            om = XI * Xd[BJ] + XJ * Xd[BI] - gamma * (XI * XJ)
-        else:
-            om = basis.omega(X, Xd, gamma)
+        om = omega_of(X, Xd)
         ec = float(th @ om) + eQe + R_c
         if ext:
             if eng.phase == "vi":
@@ -1127,6 +1187,11 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         else:
             out[i_th] = 0.0
         out[i_J] = eQe + R_app
+        if dyn_on:  # Girard's filter of the trigger's slack: eta' = -rate eta + slack
+            om_a = om if u_c is u_hat else omega_of(X, np.concatenate((F + G @ u_hat - zsd, zsd)))
+            out[i_eta] = -dyn_rate * y[i_eta] + slack(X, e, om_a, th)
+        else:
+            out[i_eta] = 0.0
         aux["u"], aux["u_hat"], aux["ec"] = u, u_hat, ec
         return out
 
@@ -1182,7 +1247,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         L_prev = held["L"]
         if not (L_prev and math.isfinite(L_prev)):
             L_prev = local_lipschitz(vb, X, 0.0, safety=L_safety)
-        eQe = eQe_of(e)
+        eQe = max(eQe_of(e), held["qf"])
         for _ in range(4):
             rho = ball_radius(trigger_threshold(eQe, R, L_prev, gamma1, beta), floor)
             L = local_lipschitz(vb, X, rho, safety=L_safety, rng=rng_L)
@@ -1190,6 +1255,62 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 break
             L_prev = L
         return L, rho * rho
+
+    # "auto": the Lipschitz rule while learning (the held value is not yet a Lyapunov function
+    # there), the model rule for a learned policy (README "How the trigger is derived")
+    model = ctrl.trigger == "model" or (ctrl.trigger == "auto" and not learning)
+    sig2 = float(ctrl.model_decrease)
+    dyn_on = sampling == "event" and ctrl.dynamic_theta is not None and lam is not None
+    dyn_theta = float(ctrl.dynamic_theta) if dyn_on else math.inf
+    dyn_rate = float(ctrl.dynamic_rate)
+    tol = getattr(S.problem, "tolerance", None)
+    pfrac = float(ctrl.practical_fraction)
+    practical = sampling == "event" and tol is not None and pfrac > 0 and S.qmin > 0
+
+    def practical_floor(y):
+        """``lambda_min(Q) rho^2`` with ``rho = practical_fraction * tolerance * sigma_min(D(z) A)``:
+        ``||e_s|| <= rho`` means ``||x - z|| <= practical_fraction * tolerance`` to first order."""
+        if not practical:
+            return 0.0
+        if ident:
+            smin = 1.0
+        else:
+            zq = y[i_z] + r if eyeA else A @ y[i_z] + r
+            Dz = np.ones(k)
+            Dz[:kb] = CmC / ((zq[:kb] - cb) * (Cb - zq[:kb]))
+            smin = float(Dz.min()) if eyeA else float(np.linalg.svd(Dz[:, None] * A, compute_uv=False).min())
+        rho = pfrac * float(tol) * smin
+        return S.qmin * rho * rho
+
+    def lyap_w(th_c):
+        """Weights of the Lyapunov function the model trigger checks: the applied actor's value
+        ``V_a = theta^T phi`` (its greedy policy is the held actor's, or the Simplex backup's,
+        fixed between events) for the critic-basis actor, else the critic's ``V_hat``."""
+        return held["th_app"] if critic_actor else th_c
+
+    def slack(X, e, om=None, th_c=None):
+        """What the held input leaves of the decrease budget (``>= 0``: keep it).
+
+        Lipschitz rule: ``max(budget, gamma1 L^2 floor) - gamma1 L^2 ||X_hat - X||^2`` with
+        ``budget = (1 - beta^2) max(e^T Q e, q_f) + R(u_hat)``.  Model rule (``trigger="model"``,
+        while the sample certified it): ``-(Vdot - gamma V) - beta^2 (e^T Q e + R(u_hat))``.
+        A sample inside the practical ellipsoid ``e^T Q e < q_f`` holds the zero-error input until
+        ``e`` leaves it (slack ``beta^2 (q_f - e^T Q e)``)
+        with ``Vdot`` the derivative of the held value under the held input (``om`` = omega at X)."""
+        if held["ball"]:
+            return sig2 * (held["qf"] - eQe_of(e))
+        if held["model"]:
+            eQe = eQe_of(e)
+            return -float(lyap_w(th_c) @ om) - sig2 * (eQe + held["R"])
+        budget = c1 * max(eQe_of(e), held["qf"]) + held["R"]
+        d = held["X"] - X
+        L2 = gamma1 * held["L"] * held["L"]
+        return max(budget, L2 * floor) - L2 * float(d @ d)
+
+    def model_slack_at(y):
+        F, G, zsd, e, X, _ = plant_terms(y[i_s], y[i_z])
+        om = omega_of(X, np.concatenate((F + G @ held["u"] - zsd, zsd)))
+        return slack(X, e, om, y[i_th])
 
     def sbar_max(y):
         sb = y[i_s] if allb else y[i_s][:kb]
@@ -1201,9 +1322,18 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         dd = float(d @ d)
         if held["guard"]:
             return max(dd - rho_guard2, s_release - sbar_max(y))
-        L = held["L"]
-        thr = (c1 * eQe_of(e) + held["R"]) / (gamma1 * L * L)
-        g_ = max(dd - max(thr, floor), dd - held["rho2"])
+        if held["ball"]:
+            g_ = eQe_of(e) - held["qf"]     # the zero-error input until e leaves the ellipsoid
+        elif held["model"]:
+            Sl = model_slack_at(y)
+            g_ = -(y[i_eta] + dyn_theta * Sl) if dyn_on else -Sl
+        elif dyn_on:
+            L2 = gamma1 * held["L"] * held["L"]
+            g_ = max(-(y[i_eta] + dyn_theta * slack(X, e)) / L2, dd - held["rho2"])
+        else:
+            L = held["L"]
+            thr = (c1 * max(eQe_of(e), held["qf"]) + held["R"]) / (gamma1 * L * L)
+            g_ = max(dd - max(thr, floor), dd - held["rho2"])
         if guard_on:
             g_ = max(g_, sbar_max(y) - s_guard)
         return g_
@@ -1231,7 +1361,13 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             ev_backup.append(held["mode"] == "backup")
         th_a = held["th_app"] = th_b if held["mode"] == "backup" else th_u
         if not continuous:
-            Psi_a = S.actor_features(X)
+            held["ball"] = False
+            if sampling == "event":
+                held["qf"] = practical_floor(y)
+                held["ball"] = eQe_of(X[:k]) < held["qf"]
+            # inside the practical ellipsoid the zero-error input is held (a dead zone on e_s)
+            Xv = np.concatenate((np.zeros(k), X[k:])) if held["ball"] else X
+            Psi_a = S.actor_features(Xv)
             v = Psi_a @ th_a
             ud = ud_of(y[i_z]) if ff else zero_m
             lv = lam_of(ud)
@@ -1242,8 +1378,14 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             else:
                 v_c = Psi_a @ th_u
                 held["u_c"], held["R_c"] = (sat(v_c, lv) + ud if ff else sat(v_c, lv)), Rcost(v_c, lv)
-            if sampling == "event":
-                held["L"], held["rho2"] = lipschitz_at(X, X[:k], held["R"], th_a)
+            if sampling == "event" and not held["ball"]:
+                # the model rule where the sample certifies the decrease, else the Lipschitz rule
+                held["model"] = model
+                if model and not model_slack_at(y) > 0.0:
+                    held["model"] = False
+                    n_fallback[0] += 1
+                if not held["model"]:
+                    held["L"], held["rho2"] = lipschitz_at(X, X[:k], held["R"], th_a)
             # safeguard: near a face, push back; exploration fades out before that
             v_app = v
             sig = 1.0
@@ -1262,7 +1404,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 else:
                     sig = min(1.0, max(0.0, (s_release - sm) / (s_release - s_fade0)))
             held["v_app"], held["sigma"] = v_app, sig
-            ev_L.append(math.nan if held["L"] is None else held["L"])
+            ev_L.append(math.nan if held["L"] is None or held["model"] or held["ball"] else held["L"])
             ev_v.append(np.array(v_app, dtype=float))
             ev_sig.append(sig)
             ev_guard.append(bool(held["guard"]))
@@ -1315,7 +1457,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         raise err
 
     # initial state
-    y = np.concatenate((s0, z0, th_c0.astype(float), eng.initial_gain(), [0.0]))
+    y = np.concatenate((s0, z0, th_c0.astype(float), eng.initial_gain(), [0.0, 0.0]))
     t = t0
     atol = np.full(y.size, float(ctrl.atol))
     if ext:  # the gain's own scale: its error control must not throttle the step
@@ -1496,6 +1638,9 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                      + (f"learned actor certified at t = {on[0]:.4g}" if on else
                         "the learned actor was never certified")
                      + (f", {len(simplex_log)} switches" if len(simplex_log) > 1 else ""))
+    if n_fallback[0]:
+        notes.append(f"model trigger: at {n_fallback[0]} samples the held value did not decrease "
+                     "under the held input; the Lipschitz rule was used until the next event")
     if n_guard[0]:
         notes.append(f"safeguard: {n_guard[0]} samples near a face (|s_i| >= {s_guard:g}) held the "
                      "push-back input instead of the actor's")

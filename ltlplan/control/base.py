@@ -38,6 +38,7 @@ True
 from __future__ import annotations
 
 import importlib
+import math
 import inspect
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -118,6 +119,10 @@ class TrackingProblem:
         Must have ``reference.dim == system.n``.
     safe_set : Polytope or None
         ``None``: no safety set (the barrier transformation is the identity).
+    tolerance : float or None
+        How close the plant must track the reference (the stage's goal ``eps`` in a mission;
+        ``x``-units).  The event trigger uses it for its practical-stability floor
+        (``practical_fraction``); ``None``: no such floor.
 
     Notes
     -----
@@ -143,8 +148,13 @@ class TrackingProblem:
     system: ControlAffine
     reference: Reference
     safe_set: Polytope | None = None
+    tolerance: float | None = None
 
     def __post_init__(self) -> None:
+        tol = self.tolerance
+        if tol is not None and not (isinstance(tol, (int, float)) and not isinstance(tol, bool)
+                                    and math.isfinite(tol) and tol > 0):
+            raise ControllerError(f"tolerance must be None or a finite number > 0, got {tol!r}")
         if not isinstance(self.system, ControlAffine):
             raise ControllerError(f"system must be a ControlAffine, got {type(self.system).__name__}")
         if not isinstance(self.reference, Reference):

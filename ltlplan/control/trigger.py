@@ -20,6 +20,15 @@ event.  :func:`local_lipschitz` takes the largest Jacobian norm of ``v`` over a 
 ``X_hat`` (the held sample) in barrier coordinates, times a safety factor; the trigger also
 fires when ``||X_hat - X||`` reaches the ball's radius, so the bound is never used outside the
 region where it was measured.
+
+The model rule (``trigger="model"``, and ``"auto"`` for a learned policy; implemented in
+``actor_critic._simulate`` because it needs the plant) checks the decrease itself: with the
+held actor's value ``V_a = theta_u^T phi`` and the held input, ``Vdot_a - gamma V_a =
+theta_u^T omega(X, u_hat)`` (the critic's regressor), and the event fires when that exceeds
+``-sigma (e_s^T Q e_s + R(u_hat))``.  Where ``V_a`` solves the policy equation this is
+``D_R(u_hat, u(X)) <= (1 - sigma) (e_s^T Q e_s + R(u_hat))``: the rule above without its two
+bounds.  Dynamic triggering (Girard 2015) filters either rule's slack ``S``:
+``eta' = -rate eta + S``, event when ``eta + theta S < 0``.
 """
 
 from __future__ import annotations

@@ -40,10 +40,21 @@ def _plan(mission, **kwargs):
     return plan(mission, **kwargs)
 
 
-def _tracking_problem(system, reference, safe_set):
+def _tracking_problem(system, reference, safe_set, tolerance=None):
     from ..control import TrackingProblem
 
-    return TrackingProblem(system, reference, safe_set)
+    return TrackingProblem(system, reference, safe_set, tolerance)
+
+
+def _stage_tolerance(stage, mission) -> float | None:
+    """The stage's goal ``eps`` (the trigger's practical floor is a fraction of it), or None."""
+    from .stats import _stage_epsilon
+
+    try:
+        eps = _stage_epsilon(stage, mission)
+    except (AttributeError, KeyError, TypeError, ValueError):
+        return None
+    return eps if eps is not None and math.isfinite(eps) and eps > 0 else None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -255,7 +266,8 @@ class _Runner:
         result = None
         outcome = "interrupted"
         try:
-            problem = _tracking_problem(self.mission.system, stage.reference, stage.safe_set)
+            problem = _tracking_problem(self.mission.system, stage.reference, stage.safe_set,
+                                        _stage_tolerance(stage, self.mission))
             mon(t0, self.x)  # the start of a segment is checked too (same letter: no step)
             if learning:
                 kwargs: dict[str, Any] = {"monitor": mon}

@@ -220,7 +220,11 @@ def test_paper_example_intermittent_vs_continuous(paper_learned):
 
 def test_event_times_are_located_on_the_trigger_surface(paper_learned):
     prob, ctrl, res = paper_learned
-    run = ctrl.run(prob, res.x_final, 10.0, t0=res.t_final)
+    ctrl.trigger = "lipschitz"  # the static rule (the model rule: tests/control/test_control_trigger.py)
+    try:
+        run = ctrl.run(prob, res.x_final, 10.0, t0=res.t_final)
+    finally:
+        ctrl.trigger = "auto"
     T = __import__("ltlplan.control.barrier", fromlist=["BarrierTransform"]).BarrierTransform(prob.safe_set)
     S = T.to_s(run.x)
     Zs = T.to_s(run.z)

@@ -135,8 +135,8 @@ def _realised_slopes(ctrl, prob, res):
     ratios = []
     ev = res.event_times
     for j in range(len(ev)):
-        if res.guard_active[j]:
-            continue
+        if res.guard_active[j] or not np.isfinite(res.lipschitz[j]):
+            continue  # the safeguard's push-back, or a model-rule interval (no L)
         i0 = int(np.searchsorted(res.t, ev[j]))
         i1 = int(np.searchsorted(res.t, ev[j + 1])) if j + 1 < len(ev) else len(res.t) - 1
         if j + 1 < len(ev) and ev[j + 1] - ev[j] <= ctrl.min_dwell * 1.001:
@@ -168,6 +168,7 @@ def test_realised_policy_slope_never_exceeds_L(plant, init):
     assert r.max() <= 1.0, f"realised slope {r.max():.3f} L"
     if res.stop_reason != "duration":
         return
+    ctrl.trigger = "lipschitz"   # deployed, "auto" uses the model rule (no L; tested below)
     run = ctrl.run(prob, res.x_final, 6.0, t0=res.t_final)
     r2 = _realised_slopes(ctrl, prob, run)
     assert r2.size > 10 and r2.max() <= 1.0
@@ -351,3 +352,107 @@ def test_reference_at_the_face_ends_as_a_reported_safety_violation(tmp_path, cap
     verdict = rep["verdict"]
     assert "safety violation" in verdict and "safe_box became false" in verdict
     assert "upper face row 1 (box.p)" in verdict and "wall" not in verdict
+
+
+# ---------------------------------------------------------------- 5. the model rule, the practical floor
+def _model_slacks(ctrl, prob, res):
+    """Per model-rule interval: the slack ``-(Vdot_a - gamma V_a) - sigma (e^T Q e + R(u_hat))``
+    at the recorded points inside it, recomputed in plain coordinates (x' = f + g u_hat, s and
+    z_s by central differences of the barrier map), and whether the event ended on the surface."""
+    S = ctrl._S
+    T = BarrierTransform(prob.safe_set, prob.system.n)
+    sysm, ref = prob.system, prob.reference
+    lam, g1, gamma, sig = ctrl.input_bound, ctrl.gamma1, ctrl.discount, ctrl.model_decrease
+    Q = float(ctrl.Q)
+    h = 1e-6
+
+    def X_dot(x, z, u):
+        xd = sysm.f(x) + sysm.g(x) @ u
+        zd = ref.h(z)
+        sd = (T.to_s(x + h * xd) - T.to_s(x - h * xd)) / (2 * h)
+        zsd = (T.to_s(z + h * zd) - T.to_s(z - h * zd)) / (2 * h)
+        return np.r_[sd - zsd, zsd]
+
+    out = []
+    ev = res.event_times
+    for j in range(len(ev) - 1):
+        if not np.isnan(res.lipschitz[j]) or res.guard_active[j]:
+            continue  # a Lipschitz-rule interval (the model rule failed at the sample)
+        i0 = int(np.searchsorted(res.t, ev[j]))
+        i1 = int(np.searchsorted(res.t, ev[j + 1]))
+        th = res.actor_history[i0]
+        v_hat = res.held_input[j]
+        u_hat = lam * np.tanh(v_hat / lam)
+        R = saturation_cost(v_hat, lam, g1)
+        sl = []
+        for i in range(i0, i1 + 1):
+            x, z = res.x[i], res.z[i]
+            X = _X_of(prob, x[None], z[None])[0]
+            Xd = X_dot(x, z, u_hat)
+            V = lambda Y: float(th @ S.basis.phi(Y))  # noqa: E731
+            Vdot = (V(X + h * Xd) - V(X - h * Xd)) / (2 * h)
+            e = X[:S.k]
+            sl.append(-(Vdot - gamma * V(X)) - sig * (Q * e @ e + R))
+        out.append((np.asarray(sl), ev[j + 1] - ev[j] > 1.01 * ctrl.min_dwell))
+    return out
+
+
+def test_model_rule_keeps_the_decrease_and_fires_on_its_surface():
+    """A learned policy deployed with the model rule: on every model-rule interval the held
+    actor's value decreases by at least sigma (e^T Q e + R(u_hat)) (recomputed from the recorded
+    run with the plant's f, g), and the events sit where that slack reaches 0."""
+    prob, x0, kw = PLANTS["paper"]()
+    ctrl = BarrierActorCritic(exploration=dict(amplitude=1.0, until=6.0), **kw)
+    ctrl.learn(prob, x0, 10.0)
+    run = ctrl.run(prob, x0, 10.0)
+    assert run.stop_reason == "duration"
+    slacks = _model_slacks(ctrl, prob, run)
+    assert len(slacks) > 10
+    scale = max(float(np.abs(np.concatenate([s for s, _ in slacks])).max()), 1.0)
+    on_surface = 0
+    for sl, by_rule in slacks:
+        assert sl[:-1].min() >= -1e-3 * scale          # kept between events
+        on_surface += by_rule and abs(sl[-1]) <= 1e-3 * scale
+    assert on_surface >= 0.5 * len(slacks)
+    # and it needs fewer samples than the static rule on the same learned policy
+    ctrl.trigger = "lipschitz"
+    static = ctrl.run(prob, x0, 10.0)
+    assert run.n_events < static.n_events
+
+
+def test_dynamic_trigger_with_large_theta_is_the_static_rule():
+    prob, x0, kw = PLANTS["paper"]()
+    ctrl = BarrierActorCritic(exploration=dict(amplitude=1.0, until=4.0), **kw)
+    ctrl.learn(prob, x0, 6.0)
+    static = ctrl.run(prob, x0, 6.0)
+    ctrl.dynamic_theta = 1e9
+    near = ctrl.run(prob, x0, 6.0)
+    ctrl.dynamic_theta = 1.0
+    dyn = ctrl.run(prob, x0, 6.0)
+    assert abs(near.n_events - static.n_events) <= max(3, 0.05 * static.n_events)
+    assert dyn.stop_reason == "duration" and dyn.min_inter_event_time > ctrl.min_dwell
+
+
+def test_practical_floor_stops_sampling_inside_a_fraction_of_the_tolerance():
+    """With the stage tolerance eps, a plant at its reference stops being sampled once
+    ||e_s|| is inside the practical ellipsoid, and stays within a fraction of eps; without the
+    tolerance it keeps sampling."""
+    z2 = [-1.0985, -1.0985]
+    eps = 0.6
+    box = Polytope.box([-30, -30], [30, 30])
+    with_tol = TrackingProblem(get_model("paper"), Reference.constant(z2), box, tolerance=eps)
+    bare = TrackingProblem(get_model("paper"), Reference.constant(z2), box)
+    x0 = np.array(z2) + [0.4, 0.3]
+    ctrl = BarrierActorCritic(Q=800.0, exploration=None)
+    ctrl.learn(bare, x0, 2.0)
+    runs = {}
+    for name, prob in (("tol", with_tol), ("bare", bare)):
+        runs[name] = ctrl.run(prob, x0, 8.0)
+        assert runs[name].stop_reason == "duration"
+    r = runs["tol"]
+    late = r.t > 4.0
+    assert np.sum(r.event_times > 4.0) <= 1
+    assert r.tracking_error[late].max() <= 0.5 * eps
+    assert runs["bare"].n_events > r.n_events + 3
+    with pytest.raises(Exception, match="tolerance must be None or a finite number > 0"):
+        TrackingProblem(get_model("paper"), Reference.constant(z2), box, tolerance=-1.0)
