@@ -17,6 +17,8 @@ code   meaning
 
 from __future__ import annotations
 
+from typing import Any
+
 __all__ = [
     "LtlplanError",
     "LTLSyntaxError",
@@ -200,7 +202,15 @@ class NoAcceptingPathError(LtlplanError, ValueError):
 
 
 class ControllerError(LtlplanError, ValueError):
-    """Invalid controller settings or sub-problem (bad hyperparameter, x0 outside the set...)."""
+    """Invalid controller settings or sub-problem (bad hyperparameter, x0 outside the set...).
+
+    Attributes
+    ----------
+    param : str or None
+        The controller parameter at fault, when one is (the mission loader points at its key).
+    """
+
+    param: str | None = None
 
 
 class ControllerDivergedError(LtlplanError, RuntimeError):
@@ -214,9 +224,13 @@ class ControllerDivergedError(LtlplanError, RuntimeError):
         The last finite state.
     weights : dict
         The last critic and actor weights.
+    partial : object or None
+        What the run recorded up to then (samples, inputs, events), when the controller keeps
+        it; the runner writes it into the outputs.
     """
 
     exit_code = 1
+    partial: Any = None
 
     def __init__(self, message: str, *, time: float | None = None, state=None, weights=None) -> None:
         self.time = time
