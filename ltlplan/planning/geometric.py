@@ -371,9 +371,12 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
     start_node = (q0, s0, c0, None, first)
     dist = {start_node: 0.0}
     prev: dict = {}
-    # A*: h = distance from the node's point to the nearest cell (or tracking point) whose
-    # letter changes the co-safe state; consistent, since every move costs at least the
-    # straight distance and a move that changes the state ends in such a cell
+    # A*: h = min over the letters b that change the co-safe state q of (distance from the
+    # node's point to the cells of b) + g*(step(q, b), b), where g* is the exact cost to
+    # acceptance of the relaxed problem on (state, letter) pairs in which moving from letter a
+    # to letter b costs the distance between their cells (:func:`_letter_costs`); consistent,
+    # since every move costs at least the straight distance and a move that changes the state
+    # ends in a cell of such a letter
     import shapely
     from shapely.ops import unary_union
 
@@ -392,16 +395,18 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
     dist_to = {a: shapely.distance(centre_pts, g) for a, g in target_geom.items()}
     progress_cache: dict = {}
     h_point_cache: dict = {}
-
-    zero = np.zeros(len(centres))
+    g_star = _letter_costs(geom_letters, target_geom, live, accepting, stepC)
 
     def h_of(q, c, point_key) -> float:
         H = progress_cache.get(q)
         if H is None:
-            prog = [a for a in geom_letters if stepC(q, a) != q and stepC(q, a) in live]
-            H = progress_cache[q] = ((zero if (q in accepting or not prog) else
-                                      np.min(np.vstack([dist_to[a] for a in prog]), axis=0)).tolist(),
-                                     prog)
+            prog = [(a, g_star.get((stepC(q, a), a), math.inf)) for a in geom_letters
+                    if stepC(q, a) != q and stepC(q, a) in live]
+            if q in accepting or not prog:
+                H = progress_cache[q] = ([0.0] * len(centres), prog)
+            else:
+                H = progress_cache[q] = (np.min(np.vstack([dist_to[a] + g for a, g in prog]),
+                                                axis=0).tolist(), prog)
         if point_key is None:
             return float(H[0][c])
         prog = H[1]
@@ -410,7 +415,8 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
         key = (q, point_key)
         if key not in h_point_cache:
             P = shapely.points(np.asarray(point_key))
-            h_point_cache[key] = float(min(shapely.distance(P, target_geom[a]) for a in prog))
+            h_point_cache[key] = float(min(shapely.distance(P, target_geom[a]) + g
+                                           for a, g in prog))
         return h_point_cache[key]
 
     heap = [(h_of(q0, c0, (float(p0[0]), float(p0[1]))), 0.0, 0, 0, start_node)]
@@ -1075,6 +1081,61 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
                 path.append(dst)
         x_prev = np.asarray(wp, float)
     return stages, path, letter_before
+
+
+def _letter_costs(letters: list, geom: dict, live, accepting, stepC) -> dict:
+    """``g*(q, a)``: a lower bound on the path length from any point of the cells of letter
+    ``a``, in co-safe state ``q``, to acceptance.
+
+    The exact answer of a relaxed problem over (state, letter) pairs: from ``(q, a)`` any letter
+    ``b`` that changes ``q`` can be read next, at the cost of the distance between the cells of
+    ``a`` and of ``b`` (a lower bound on any path between them); accepting states cost 0.
+    Solved by Dijkstra backwards from the accepting states (for ``F r0 & ... & F r9``: 1,024
+    states x 11 letters), it makes the search's heuristic count the regions still to visit
+    (with only the distance to the nearest one, the search settled ten times more nodes).
+    """
+    import math
+
+    idx = {a: i for i, a in enumerate(letters)}
+    n = len(letters)
+    D = np.zeros((n, n))
+    for i, a in enumerate(letters):
+        for j in range(i + 1, n):
+            D[i, j] = D[j, i] = float(geom[a].distance(geom[letters[j]]))
+    rev: dict = {}
+    for q in live:
+        if q in accepting:
+            continue
+        for b in letters:
+            q2 = stepC(q, b)
+            if q2 != q and q2 in live:
+                rev.setdefault((q2, b), []).append(q)
+    g: dict = {}
+    heap: list = []
+    for qa in accepting:
+        if qa in live:
+            for a in letters:
+                g[(qa, a)] = 0.0
+                heap.append((0.0, qa, idx[a]))
+    heapq.heapify(heap)
+    done = set()
+    while heap:
+        d, q2, j = heapq.heappop(heap)
+        if (q2, j) in done:
+            continue
+        done.add((q2, j))
+        preds = rev.get((q2, letters[j]))
+        if not preds:
+            continue
+        col = D[:, j] + d
+        for q in preds:
+            for i in range(n):
+                key = (q, letters[i])
+                v = float(col[i])
+                if v < g.get(key, math.inf):
+                    g[key] = v
+                    heapq.heappush(heap, (v, q, i))
+    return g
 
 
 def _subdivide(stages: list, x_start, pos, cell_letter) -> list:
