@@ -1085,38 +1085,85 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
 
 def _letter_costs(letters: list, geom: dict, live, accepting, stepC) -> dict:
     """``g*(q, a)``: a lower bound on the path length from any point of the cells of letter
-    ``a``, in co-safe state ``q``, to acceptance.
+    ``a``, in co-safe state ``q``, to acceptance; ``{(q, a): cost}``.
 
     The exact answer of a relaxed problem over (state, letter) pairs: from ``(q, a)`` any letter
     ``b`` that changes ``q`` can be read next, at the cost of the distance between the cells of
-    ``a`` and of ``b`` (a lower bound on any path between them); accepting states cost 0.
-    Solved by Dijkstra backwards from the accepting states (for ``F r0 & ... & F r9``: 1,024
-    states x 11 letters), it makes the search's heuristic count the regions still to visit
-    (with only the distance to the nearest one, the search settled ten times more nodes).
+    ``a`` and of ``b`` (a lower bound on any path between them); accepting states cost 0.  When
+    the state-changing edges form no cycle (the usual co-safe DFA) it is one pass over the
+    states in reverse topological order (a numpy minimum per state), else Dijkstra backwards
+    from the accepting states.  It makes the search's heuristic count the regions still to
+    visit: for ``F r0 & ... & F r9`` (1,024 states x 11 letters) the search settles 1,127
+    nodes instead of 14,856 with the distance to the nearest region alone.
+
+    Examples
+    --------
+    >>> from shapely.geometry import Point
+    >>> geom = {"a": Point(0, 0).buffer(1), "b": Point(10, 0).buffer(1)}
+    >>> step = {(0, "a"): 1, (0, "b"): 2, (1, "b"): 3, (2, "a"): 3}  # visit both
+    >>> g = _letter_costs(["a", "b"], geom, {0, 1, 2, 3}, {3},
+    ...                   lambda q, x: step.get((q, x), q if q == 3 else q))
+    >>> round(g[(1, "a")], 6), round(g[(0, "a")], 6)  # in a, b still to visit: 8 m away
+    (8.0, 8.0)
     """
     import math
 
-    idx = {a: i for i, a in enumerate(letters)}
     n = len(letters)
     D = np.zeros((n, n))
     for i, a in enumerate(letters):
         for j in range(i + 1, n):
             D[i, j] = D[j, i] = float(geom[a].distance(geom[letters[j]]))
-    rev: dict = {}
+    prog: dict = {}
     for q in live:
         if q in accepting:
             continue
-        for b in letters:
-            q2 = stepC(q, b)
-            if q2 != q and q2 in live:
-                rev.setdefault((q2, b), []).append(q)
+        prog[q] = [(j, stepC(q, b)) for j, b in enumerate(letters)
+                   if stepC(q, b) != q and stepC(q, b) in live]
+    # reverse topological order of the state-changing edges (None: a cycle)
+    order: list | None = []
+    state: dict = {}
+    for root in prog:
+        if state.get(root) == 2 or order is None:
+            continue
+        stack = [(root, iter(prog[root]))]
+        state[root] = 1
+        while stack and order is not None:
+            q, it = stack[-1]
+            nxt = next(it, None)
+            if nxt is None:
+                state[q] = 2
+                order.append(q)
+                stack.pop()
+                continue
+            q2 = nxt[1]
+            if q2 not in prog or state.get(q2) == 2:
+                continue
+            if state.get(q2) == 1:
+                order = None
+                break
+            state[q2] = 1
+            stack.append((q2, iter(prog[q2])))
+    gvec: dict = {q: np.zeros(n) for q in accepting if q in live}
+    if order is not None:
+        for q in order:
+            if not prog[q]:
+                gvec[q] = np.full(n, math.inf)
+                continue
+            js = [j for j, _ in prog[q]]
+            vals = np.array([gvec[q2][j] for j, q2 in prog[q]])
+            gvec[q] = np.min(D[:, js] + vals[None, :], axis=1)
+        return {(q, a): float(v[i]) for q, v in gvec.items() for i, a in enumerate(letters)}
+    # cycles: Dijkstra backwards over the pairs
+    rev: dict = {}
+    for q, lst in prog.items():
+        for j, q2 in lst:
+            rev.setdefault((q2, j), []).append(q)
     g: dict = {}
     heap: list = []
-    for qa in accepting:
-        if qa in live:
-            for a in letters:
-                g[(qa, a)] = 0.0
-                heap.append((0.0, qa, idx[a]))
+    for qa in gvec:
+        for j in range(n):
+            g[(qa, j)] = 0.0
+            heap.append((0.0, qa, j))
     heapq.heapify(heap)
     done = set()
     while heap:
@@ -1124,18 +1171,13 @@ def _letter_costs(letters: list, geom: dict, live, accepting, stepC) -> dict:
         if (q2, j) in done:
             continue
         done.add((q2, j))
-        preds = rev.get((q2, letters[j]))
-        if not preds:
-            continue
-        col = D[:, j] + d
-        for q in preds:
+        for q in rev.get((q2, j), ()):
             for i in range(n):
-                key = (q, letters[i])
-                v = float(col[i])
-                if v < g.get(key, math.inf):
-                    g[key] = v
+                v = float(D[i, j] + d)
+                if v < g.get((q, i), math.inf):
+                    g[(q, i)] = v
                     heapq.heappush(heap, (v, q, i))
-    return g
+    return {(q, letters[i]): v for (q, i), v in g.items()}
 
 
 def _subdivide(stages: list, x_start, pos, cell_letter) -> list:
