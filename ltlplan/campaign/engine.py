@@ -440,15 +440,15 @@ def _run_all(campaign: Campaign, client, todo: Iterator[RunSpec], n_todo: int, w
             if entry is None:  # pragma: no cover - a key seen twice
                 continue
             runs = entry[1]
+            status = fut.status  # before the release (which marks a future "cancelled")
             fut.release()
-            if isinstance(res, BaseException) or not isinstance(res, list):
+            if status != "finished" or not isinstance(res, list):
                 # e.g. KilledWorker: the task's workers died too often; or a cancelled future
                 if len(runs) > 1:  # again one run per task: only a run that kills its worker is lost
                     chunks.retry(runs)
                     fill()
                     continue
-                exc = res if isinstance(res, BaseException) else RuntimeError(repr(res))
-                rows = [_lost_row(runs[0], exc)]
+                rows = [_lost_row(runs[0], _error_of(status, res))]
             else:
                 rows = res
             for row in rows:
@@ -477,8 +477,21 @@ def _run_all(campaign: Campaign, client, todo: Iterator[RunSpec], n_todo: int, w
     return new
 
 
+def _error_of(status: str, res: Any) -> BaseException:
+    """The exception of a failed task (``as_completed(raise_errors=False)`` gives its exc_info)."""
+    if isinstance(res, tuple) and len(res) == 3 and isinstance(res[1], BaseException):
+        return res[1]
+    if isinstance(res, BaseException):
+        return res
+    return RuntimeError(f"the task ended {status} without rows")
+
+
 def _lost_row(spec, exc: BaseException) -> dict[str, Any]:
     from .task import _error_row
 
+    try:
+        text = str(exc)
+    except Exception:  # noqa: BLE001 - an exception whose str() fails
+        text = repr(exc)
     return {"run_id": spec.run_id, **spec.values, "seed": spec.seed,
-            **_error_row(3, "worker-lost", f"{type(exc).__name__}: {exc}", 0.0)}
+            **_error_row(3, "worker-lost", f"{type(exc).__name__}: {text}", 0.0)}

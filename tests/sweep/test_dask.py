@@ -317,3 +317,38 @@ def test_scheduler_without_workers_or_unreachable_is_exit_2(campaign_file, tmp_p
                  "--out", str(tmp_path / "b"), "-q"])
     err = capsys.readouterr().err
     assert code == 2 and "cannot connect to the Dask scheduler" in err and "Traceback" not in err
+
+
+def test_a_lost_task_is_split_so_only_the_run_that_kills_its_worker_is_lost(campaign_file, remote_rows,
+                                                                           tmp_path, monkeypatch):
+    # Tasks of several runs that fail (as when Dask gives up on a task whose workers died: a
+    # KilledWorker error; any error is handled the same way) come
+    # back one run per task; the run that fails alone gets the only "worker-lost" row.  In-process
+    # workers (threads) are enough here: what is checked is the engine's handling of the results.
+    import ltlplan.campaign.engine as engine
+    from ltlplan.campaign.task import run_rows
+
+    poison = 7
+    log = tmp_path / "tasks.txt"  # the sizes of the tasks tried (Dask may copy the function)
+
+    def flaky(text, name, path, runs, fixed):
+        with open(log, "a") as fh:
+            fh.write(f"{len(runs)}\n")
+        if len(runs) > 1 or runs[0][0] == poison:
+            raise RuntimeError(f"the worker running {[r[0] for r in runs]} died")
+        return run_rows(text, name, path, runs, fixed)
+
+    monkeypatch.setattr(engine, "run_rows", flaky)
+    monkeypatch.setattr(engine, "TASK_SECONDS", 1e6)  # tasks as large as the window allows
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as lc, distributed.Client(lc) as client:
+        res = sweep(load_campaign(campaign_file), client=client, out=tmp_path / "lost", plots=False)
+    sizes = [int(x) for x in log.read_text().split()]
+    assert max(sizes) > 1 and sizes.count(1) >= 40  # tasks of several runs were tried ...
+    rows = read_rows(tmp_path / "lost" / "runs.csv")
+    assert sorted(r["run_id"] for r in rows) == list(range(40))  # ... and every run has one row
+    lost = [r for r in rows if r["reason"] == "worker-lost"]
+    assert [r["run_id"] for r in lost] == [poison] and lost[0]["exit_code"] == 3, [r["verdict"] for r in lost]
+    assert lost[0]["verdict"] == f"ERROR: RuntimeError: the worker running [{poison}] died"
+    good = {r["run_id"]: r for r in _strip(remote_rows[1])}
+    assert all(r == good[r["run_id"]] for r in _strip(res.rows) if r["run_id"] != poison)
