@@ -180,10 +180,18 @@ class _ThinResult:
     def __init__(self, result, idx: np.ndarray, n: int) -> None:
         self._r, self._idx, self._n = result, idx, n
 
+    #: the per-sample arrays of a LearningResult (told apart from per-event ones by name when
+    #: a run happens to have as many events as samples)
+    PER_SAMPLE = frozenset({"t", "x", "z", "u", "u_hat", "tracking_error", "critic_history",
+                            "actor_history", "critic_error", "bellman_rms", "bellman_rms_relative",
+                            "rank_condition"})
+
     def __getattr__(self, name):
         value = getattr(self._r, name)
         if isinstance(value, np.ndarray) and value.shape[:1] == (self._n,) and name != "event_times":
-            return value[self._idx]
+            events = getattr(self._r, "event_times", None)
+            if name in self.PER_SAMPLE or events is None or len(events) != self._n:
+                return value[self._idx]
         return value
 
 
