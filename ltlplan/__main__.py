@@ -8,13 +8,14 @@ import signal
 import sys
 
 
-def _terminated(signum, frame):  # pragma: no cover - only before main() installs its own
-    sys.exit(128 + signum)
-
-
 if __name__ == "__main__":  # pragma: no cover
+    # ltlplan imported by someone else first (argv[0] was not the command's): no quiet handler
+    # yet.  SIGTERM from here raises SystemExit(143) and is recorded, so that an error a library
+    # makes of it (numpy's ImportError) is still exit 143 (ltlplan.cli's error boundary asks).
     if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
-        signal.signal(signal.SIGTERM, _terminated)
+        from ._startup import terminated
+
+        signal.signal(signal.SIGTERM, terminated)
     try:
         from .cli import main
 

@@ -56,7 +56,8 @@ def quiet_early_signals() -> None:
             signal.signal(sig, _exit_now)
 
 
-def _terminated(signum: int, frame: object) -> None:
+def terminated(signum: int, frame: object) -> None:
+    """SIGTERM: recorded, then ``SystemExit(143)`` (so ``finally`` blocks run)."""
     note_signal(signum)
     sys.exit(128 + signum)
 
@@ -74,4 +75,4 @@ def end_early_signals() -> None:
     if signal.getsignal(signal.SIGINT) in (_exit_now, signal.default_int_handler):
         signal.signal(signal.SIGINT, interrupt)
     if signal.getsignal(signal.SIGTERM) is _exit_now:
-        signal.signal(signal.SIGTERM, _terminated)
+        signal.signal(signal.SIGTERM, terminated)
