@@ -116,7 +116,7 @@ def sub_problem_rows(learn: float, run: float, rules):
     return rows
 
 
-def mission_rows(rules):
+def mission_rows(rules, practical_fraction=None):
     """Per mission and rule: the largest stage share events/steps and the hold phase's."""
     import dataclasses
 
@@ -128,21 +128,24 @@ def mission_rows(rules):
         for rule in rules:
             params = dict(base.controller.params)
             params["trigger"] = rule
+            if practical_fraction is not None:
+                params["practical_fraction"] = practical_fraction
             m = dataclasses.replace(base, controller=dataclasses.replace(base.controller, params=params))
             res = ltlplan.run(m, plots=False)
-            stages, hold = [], None
+            stages, hold, hold_rate = [], None, float("nan")
             for seg in res.segments:
                 ne, ns = seg.stats.get("events"), getattr(seg.result, "n_steps", None)
                 if ne is None or not ns:
                     continue
                 if seg.phase == "hold":
                     hold = (ne, ns)
+                    hold_rate = ne / max(seg.t_final - seg.t0, 1e-12)
                 else:
                     stages.append((ne, ns))
             worst = max(stages, key=lambda p: p[0] / p[1]) if stages else None
             tot = (sum(p[0] for p in stages), sum(p[1] for p in stages)) if stages else None
             rows.append(dict(mission=path.stem, rule=rule, n_stages=len(stages), worst=worst,
-                             total=tot, hold=hold, satisfied=res.satisfied))
+                             total=tot, hold=hold, hold_rate=hold_rate, satisfied=res.satisfied))
     return rows
 
 
@@ -156,6 +159,8 @@ def main(argv=None) -> int:
     ap.add_argument("--run", type=float, default=30.0, help="deployed run from x0 [s]")
     ap.add_argument("--rules", default="auto,lipschitz",
                     help="comma-separated trigger rules to compare (auto, lipschitz, model)")
+    ap.add_argument("--practical-fraction", type=float, default=None,
+                    help="missions: override practical_fraction (0: no dead zone, the old behaviour)")
     ap.add_argument("--no-missions", action="store_true")
     ap.add_argument("--no-sub-problems", action="store_true")
     a = ap.parse_args(argv)
@@ -174,11 +179,12 @@ def main(argv=None) -> int:
     if a.no_missions:
         return 0
     print("\nevents / solver steps in every mission of missions/ (default settings but the rule)\n")
-    print("| mission | rule | stages | worst stage | all stages | hold | satisfied |")
-    print("|---|---|---|---|---|---|---|")
-    for r in mission_rows(rules):
+    print("| mission | rule | stages | worst stage | all stages | hold | hold events/s | satisfied |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in mission_rows(rules, a.practical_fraction):
         print(f"| {r['mission']} | {r['rule']} | {r['n_stages']} | {_frac(r['worst'])} | "
-              f"{_frac(r['total'])} | {_frac(r['hold'])} | {r['satisfied']} |", flush=True)
+              f"{_frac(r['total'])} | {_frac(r['hold'])} | {r['hold_rate']:.2f} | {r['satisfied']} |",
+              flush=True)
     return 0
 
 

@@ -342,8 +342,10 @@ class BarrierActorCritic(ParamsMixin):
         ``gamma1 L^2 ||X_hat - X||^2 <= (1 - beta^2) e_s^T Q e_s + R(u_hat)``.  ``"model"``: fire
         when the held actor's value ``V_a = theta_u^T phi`` stops decreasing fast enough under
         the held input, ``Vdot_a - gamma V_a > -sigma (e_s^T Q e_s + R(u_hat))``,
-        ``sigma = model_decrease`` (computed with the model; no ``L``); where that already fails at the sample, the Lipschitz rule is used
-        until the next event.  ``"auto"`` (default): the Lipschitz rule while learning (the held
+        ``sigma = model_decrease`` (computed with the model; no ``L``) *and* the Lipschitz rule
+        has run out too (either certificate keeps the input, so it never samples earlier than
+        the static rule); where the model rule already fails at the sample, the Lipschitz rule
+        alone is used until the next event.  ``"auto"`` (default): the Lipschitz rule while learning (the held
         value is not yet a Lyapunov function, exploration perturbs the input), the model rule
         for a learned policy (``run``).
     model_decrease : float
@@ -1033,6 +1035,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     ev_v: list = []
     ev_sig: list = []
     ev_guard: list = []
+    ev_rule: list = []
     n_guard = [0]
     aux = {"u": zero_m, "u_hat": zero_m, "ec": 0.0}
 
@@ -1325,8 +1328,13 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         if held["ball"]:
             g_ = eQe_of(e) - held["qf"]     # the zero-error input until e leaves the ellipsoid
         elif held["model"]:
+            # either certificate keeps the input: the measured decrease of the held value, or
+            # the Lipschitz rule (so the model rule never samples earlier than the static one)
             Sl = model_slack_at(y)
-            g_ = -(y[i_eta] + dyn_theta * Sl) if dyn_on else -Sl
+            L2 = gamma1 * held["L"] * held["L"]
+            g_m = (-(y[i_eta] + dyn_theta * Sl) if dyn_on else -Sl) / L2
+            thr = (c1 * max(eQe_of(e), held["qf"]) + held["R"]) / L2
+            g_ = min(g_m, max(dd - max(thr, floor), dd - held["rho2"]))
         elif dyn_on:
             L2 = gamma1 * held["L"] * held["L"]
             g_ = max(-(y[i_eta] + dyn_theta * slack(X, e)) / L2, dd - held["rho2"])
@@ -1384,8 +1392,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 if model and not model_slack_at(y) > 0.0:
                     held["model"] = False
                     n_fallback[0] += 1
-                if not held["model"]:
-                    held["L"], held["rho2"] = lipschitz_at(X, X[:k], held["R"], th_a)
+                held["L"], held["rho2"] = lipschitz_at(X, X[:k], held["R"], th_a)
             # safeguard: near a face, push back; exploration fades out before that
             v_app = v
             sig = 1.0
@@ -1404,10 +1411,12 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 else:
                     sig = min(1.0, max(0.0, (s_release - sm) / (s_release - s_fade0)))
             held["v_app"], held["sigma"] = v_app, sig
-            ev_L.append(math.nan if held["L"] is None or held["model"] or held["ball"] else held["L"])
+            ev_L.append(math.nan if held["L"] is None or held["ball"] else held["L"])
             ev_v.append(np.array(v_app, dtype=float))
             ev_sig.append(sig)
             ev_guard.append(bool(held["guard"]))
+            ev_rule.append("guard" if held["guard"] else "zone" if held["ball"] else
+                           "model" if held["model"] else "lipschitz")
 
     s_back = (s_guard - 2.0) if guard_on else 3.0
 
@@ -1675,6 +1684,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                     else np.zeros((0, m))),
         explore_scale=np.asarray(ev_sig[:ev.size], dtype=float) if not continuous else np.ones(ev.size),
         guard_active=np.asarray(ev_guard[:ev.size], dtype=bool) if not continuous else np.zeros(ev.size, bool),
+        event_rule=tuple(ev_rule[:ev.size]) if sampling == "event" else (),
         safety_violation=violation,
         critic_law=S.law if learning else "frozen", bellman_rms=diag[:, 0], bellman_rms_relative=diag[:, 1],
         rank_condition=diag[:, 2], converged=converged, convergence_rule=rule,

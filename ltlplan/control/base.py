@@ -291,6 +291,10 @@ class LearningResult:
         ``lambda tanh((held_input + explore_scale * exploration(t)) / lambda)``).
     explore_scale : ndarray (E,)
         Factor on the exploration signal from each event on (the safeguard fades it near faces).
+    event_rule : tuple of str (E,)
+        The rule in force from each event on: ``"lipschitz"``, ``"model"`` (the model rule, or
+        the Lipschitz rule, whichever keeps the input longer), ``"zone"`` (the practical dead
+        zone), ``"guard"`` (the safeguard); empty for other sampling.
     guard_active : ndarray (E,)
         Whether the safeguard's push-back input was held from that event on.
     safety_violation : dict or None
@@ -354,6 +358,7 @@ class LearningResult:
     held_input: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     explore_scale: np.ndarray = field(default_factory=lambda: np.zeros(0))
     guard_active: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    event_rule: tuple = ()
     safety_violation: dict | None = None
     critic_law: str = ""
     bellman_rms: np.ndarray = field(default_factory=lambda: np.zeros(0))

@@ -135,8 +135,9 @@ def _realised_slopes(ctrl, prob, res):
     ratios = []
     ev = res.event_times
     for j in range(len(ev)):
-        if res.guard_active[j] or not np.isfinite(res.lipschitz[j]):
-            continue  # the safeguard's push-back, or a model-rule interval (no L)
+        if res.guard_active[j] or not np.isfinite(res.lipschitz[j]) or res.event_rule[j] == "model":
+            continue  # the safeguard's push-back, the dead zone, or a model-rule interval (the
+            # Lipschitz rule is one of its two certificates there, so X may leave L's ball)
         i0 = int(np.searchsorted(res.t, ev[j]))
         i1 = int(np.searchsorted(res.t, ev[j + 1])) if j + 1 < len(ev) else len(res.t) - 1
         if j + 1 < len(ev) and ev[j + 1] - ev[j] <= ctrl.min_dwell * 1.001:
@@ -376,15 +377,17 @@ def _model_slacks(ctrl, prob, res):
     out = []
     ev = res.event_times
     for j in range(len(ev) - 1):
-        if not np.isnan(res.lipschitz[j]) or res.guard_active[j]:
-            continue  # a Lipschitz-rule interval (the model rule failed at the sample)
+        if res.event_rule[j] != "model":
+            continue  # a Lipschitz-rule interval (the model rule failed at the sample), the guard
         i0 = int(np.searchsorted(res.t, ev[j]))
         i1 = int(np.searchsorted(res.t, ev[j + 1]))
         th = res.actor_history[i0]
         v_hat = res.held_input[j]
         u_hat = lam * np.tanh(v_hat / lam)
         R = saturation_cost(v_hat, lam, g1)
-        sl = []
+        sl, lr = [], []
+        L = res.lipschitz[j]
+        X0 = _X_of(prob, res.x[i0][None], res.z[i0][None])[0]
         for i in range(i0, i1 + 1):
             x, z = res.x[i], res.z[i]
             X = _X_of(prob, x[None], z[None])[0]
@@ -393,14 +396,18 @@ def _model_slacks(ctrl, prob, res):
             Vdot = (V(X + h * Xd) - V(X - h * Xd)) / (2 * h)
             e = X[:S.k]
             sl.append(-(Vdot - gamma * V(X)) - sig * (Q * e @ e + R))
-        out.append((np.asarray(sl), ev[j + 1] - ev[j] > 1.01 * ctrl.min_dwell))
+            # the Lipschitz rule's slack (its other certificate), relative to its budget
+            budget = max((1 - ctrl.beta ** 2) * Q * e @ e + R, g1 * L ** 2 * ctrl.trigger_floor)
+            lr.append(1.0 - g1 * L ** 2 * np.sum((X - X0) ** 2) / budget)
+        out.append((np.asarray(sl), np.asarray(lr), ev[j + 1] - ev[j] > 1.01 * ctrl.min_dwell))
     return out
 
 
 def test_model_rule_keeps_the_decrease_and_fires_on_its_surface():
-    """A learned policy deployed with the model rule: on every model-rule interval the held
-    actor's value decreases by at least sigma (e^T Q e + R(u_hat)) (recomputed from the recorded
-    run with the plant's f, g), and the events sit where that slack reaches 0."""
+    """A learned policy deployed with the model rule: on every model-rule interval, at every
+    recorded point, the held actor's value decreases by at least sigma (e^T Q e + R(u_hat))
+    (recomputed from the recorded run with the plant's f, g) or the Lipschitz rule still holds,
+    and the events sit where the model rule's slack has reached 0."""
     prob, x0, kw = PLANTS["paper"]()
     ctrl = BarrierActorCritic(exploration=dict(amplitude=1.0, until=6.0), **kw)
     ctrl.learn(prob, x0, 10.0)
@@ -408,11 +415,12 @@ def test_model_rule_keeps_the_decrease_and_fires_on_its_surface():
     assert run.stop_reason == "duration"
     slacks = _model_slacks(ctrl, prob, run)
     assert len(slacks) > 10
-    scale = max(float(np.abs(np.concatenate([s for s, _ in slacks])).max()), 1.0)
+    scale = max(float(np.abs(np.concatenate([s for s, _, _ in slacks])).max()), 1.0)
     on_surface = 0
-    for sl, by_rule in slacks:
-        assert sl[:-1].min() >= -1e-3 * scale          # kept between events
-        on_surface += by_rule and abs(sl[-1]) <= 1e-3 * scale
+    for sl, lr, by_rule in slacks:
+        kept = (sl[:-1] >= -1e-3 * scale) | (lr[:-1] >= -1e-4)
+        assert kept.all()                                # one certificate held between events
+        on_surface += by_rule and sl[-1] <= 1e-3 * scale
     assert on_surface >= 0.5 * len(slacks)
     # and it needs fewer samples than the static rule on the same learned policy
     ctrl.trigger = "lipschitz"
