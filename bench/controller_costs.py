@@ -130,6 +130,110 @@ class Cost:
             y = sol.y[:, -1]
         return float(y[-1])
 
+    def batch_costs(self, V: np.ndarray, sub: int = 8) -> np.ndarray:
+        """Costs of a batch of piecewise-constant unsaturated inputs ``V (B, M, m)`` by a
+        fixed-step RK4 (``sub`` steps per interval), vectorised over the batch: the optimiser's
+        model (fast, approximate); the reported optimum is re-integrated by :meth:`of_inputs`."""
+        B, M, m = V.shape
+        dt = self.T / M
+        h = dt / sub
+        f, g = self.sys.f, self.sys.g
+        lam, g1, gamma = self.lam, self.g1, self.gamma
+        x = np.repeat(self.x0[None, :], B, axis=0)
+        J = np.zeros(B)
+        zs_cache: dict = {}
+
+        def zinfo(t):
+            if t not in zs_cache:
+                z = self.prob.reference.sample(t)
+                zs_cache[t] = (self.tr.to_s(z, check=False), self.ud(z))
+            return zs_cache[t]
+
+        def deriv(t, x, v):
+            zs, ud = zinfo(t)
+            if lam is None:
+                mu = v
+                R = g1 * np.sum(v * v, axis=1)
+            else:
+                lv = np.maximum(lam - np.abs(ud), 1e-3 * lam) if self.ff else np.full(m, lam)
+                a = v / lv
+                mu = lv * np.tanh(a)
+                R = 2.0 * g1 * np.sum(lv * lv * (a * np.tanh(a) - (np.logaddexp(a, -a) - math.log(2.0))), axis=1)
+            u = ud + mu
+            xd = f(x) + np.einsum("bij,bj->bi", g(x), u)
+            e = self.tr.to_s(x, check=False) - zs
+            return xd, math.exp(-gamma * t) * (np.einsum("bi,ij,bj->b", e, self.Q, e) + R)
+
+        with np.errstate(all="ignore"):
+            for j in range(M):
+                v = V[:, j, :]
+                for i in range(sub):
+                    t = (j * sub + i) * h
+                    k1, c1 = deriv(t, x, v)
+                    k2, c2 = deriv(t + h / 2, x + h / 2 * k1, v)
+                    k3, c3 = deriv(t + h / 2, x + h / 2 * k2, v)
+                    k4, c4 = deriv(t + h, x + h * k3, v)
+                    x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+                    J = J + h / 6 * (c1 + 2 * c2 + 2 * c3 + c4)
+        return np.where(np.isfinite(J), J, 1e30)
+
+    def optimum(self, v0: np.ndarray, levels: int = 2, maxiter: int = 100) -> tuple[float, np.ndarray, list]:
+        """Direct shooting: L-BFGS-B on the RK4 model with a batched forward-difference gradient,
+        from ``v0 (M, m)``; then the intervals are halved ``levels - 1`` times (each value
+        repeated, so the bound can only improve).  Returns the cost of the final input
+        re-integrated with solve_ivp (an achievable cost: an upper bound of the optimum), the
+        input, and ``(M, model cost, solve_ivp cost)`` per level."""
+        # variables: a = tanh(v / bound) in [-1 + 1e-9, 1 - 1e-9] with a bound (well scaled where
+        # the input saturates); v itself, boxed to 10 max|v0| + 10, without one
+        lam = self.lam
+        lo, hi = (-1.0 + 1e-9, 1.0 - 1e-9) if lam is not None else \
+            (-(10 * float(np.abs(v0).max()) + 10), 10 * float(np.abs(v0).max()) + 10)
+        if lam is not None:
+            ud = self.ud(self.prob.reference.sample(0.0))
+            lv = np.maximum(lam - np.abs(ud), 1e-3 * lam) if self.ff else np.full(v0.shape[1], lam)
+            to_v = lambda a: lv * np.arctanh(a)  # noqa: E731  (constant references only)
+            w = np.clip(np.tanh(v0 / lv), lo, hi)
+        else:
+            to_v = lambda a: a  # noqa: E731
+            w = np.clip(v0, lo, hi)
+        hist = []
+        for lev in range(levels):
+            M, m = w.shape
+            eps = 1e-7
+
+            def fun(x):
+                W = x.reshape(1, M, m)
+                P = np.repeat(W, 1 + M * m, axis=0)
+                P[1:].reshape(M * m, M * m)[np.diag_indices(M * m)] -= eps  # backward: stays in bounds
+                c = self.batch_costs(to_v(P))
+                return float(c[0]), (c[0] - c[1:]) / eps
+
+            # trust region by bounds: a trajectory that leaves the safe set has no cost (1e30),
+            # which stops L-BFGS-B's line search; boxes around the iterate keep the steps local
+            x, fx = w.ravel(), fun(w.ravel())[0]
+            delta, nit = 0.1 * (hi - lo), 0
+            for _ in range(12):
+                bnds = list(zip(np.maximum(x - delta, lo + eps), np.minimum(x + delta, hi)))
+                res = minimize(fun, x, jac=True, method="L-BFGS-B", bounds=bnds,
+                               options=dict(maxiter=maxiter, ftol=1e-12, gtol=1e-8))
+                nit += res.nit
+                if res.fun < fx - 1e-12 * abs(fx):
+                    moved = float(np.abs(res.x - x).max())
+                    x, fx = res.x, float(res.fun)
+                    if moved < 0.5 * delta:
+                        break  # an interior minimum of the box: done
+                else:
+                    delta *= 0.25
+                    if delta < 1e-6:
+                        break
+            print(f"    L-BFGS-B on {M} intervals: {nit} iterations", flush=True)
+            w = x.reshape(M, m)
+            v = to_v(w)
+            hist.append((M, fx, self.of_inputs(v)))
+            if lev < levels - 1:
+                w = np.repeat(w, 2, axis=0)
+        return hist[-1][2], v, hist
+
     def inputs_of(self, pol, sol, M: int) -> np.ndarray:
         dt = self.T / M
         out = []
@@ -152,7 +256,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--learn", type=float, default=40.0, help="seconds of learning")
     ap.add_argument("--horizon", type=float, default=10.0, help="T of the cost")
-    ap.add_argument("--intervals", type=int, default=40, help="shooting intervals")
+    ap.add_argument("--intervals", type=int, default=40, help="shooting intervals (first level)")
+    ap.add_argument("--levels", type=int, default=2, help="refinements (intervals doubled each)")
     ap.add_argument("--critic-law", default="extrapolation")
     ap.add_argument("--cases", default="", help="comma-separated substrings of case names")
     a = ap.parse_args(argv)
@@ -172,9 +277,11 @@ def main(argv=None) -> int:
         Jl, soll = C.of_policy(ctrl.policy)
         best_pol, best_sol = (ctrl.policy, soll) if Jl <= Jw else (warm.policy, solw)
         v0 = C.inputs_of(best_pol, best_sol, a.intervals)
-        opt = minimize(lambda w: C.of_inputs(w.reshape(v0.shape)), v0.ravel(), method="L-BFGS-B",
-                       options=dict(maxiter=60))
-        Jo = min(float(opt.fun), Jw, Jl)
+        Jo, _, hist = C.optimum(v0, levels=a.levels)
+        for M, Jm, Ji in hist:
+            print(f"  {name}: shooting on {M} intervals: model cost {Jm:.6g}, re-integrated {Ji:.6g}",
+                  flush=True)
+        Jo = min(Jo, Jw, Jl)
         rows.append((name, Jw, Jl, Jo, res.converged, time.perf_counter() - t0))
     print(f"critic_law = {a.critic_law}, learning {a.learn:g} s, cost over T = {a.horizon:g} s, "
           f"shooting on {a.intervals} intervals")

@@ -1422,8 +1422,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
 
     def certificate(X, th_u, th_c):
         """(relative Bellman RMS of the actor, of the critic's greedy policy, max_i (delta_i / r_i))
-        at X and the extrapolation points: delta_i / r_i <= 1/2 is V' <= gamma V - r/2."""
-        Xp = np.concatenate([X[None], eng.points(X)], axis=0)
+        at the extrapolation points around X: delta_i / r_i <= 1/2 is V' <= gamma V - r/2."""
+        Xp = eng.points(X)  # the diagnostics' points (one cached evaluation serves both)
         om_a, r_a, _, _ = eng.evaluate(Xp, th_u)
         d_a = om_a @ th_c + r_a
         om_g, r_g, _, _ = eng.evaluate(Xp, th_c, th_c, policy="critic")

@@ -267,6 +267,10 @@ class CriticEngine:
         self.size = self.p * self.p if self.active else 0
         self.s_clip = 0.5 * float(S.ctrl.s_max)
         self.n_projected = 0
+        self._ud_key: bytes | None = None
+        self._cache_key: tuple | None = None
+        self._cache_val: Any = None
+        self._ud_val = np.zeros((1, self.m))
         self._eyeA = (not S.T.identity) and S.k == S.n and np.array_equal(S.T.A, np.eye(S.n))
         self.kappa = float(self.spec.vi_rate)
         self.settle = float(self.spec.vi_settle)
@@ -357,8 +361,15 @@ class CriticEngine:
                  policy: str = "actor", with_phi: bool = False):
         """See :meth:`_evaluate` (floating-point warnings at points where the model is not
         defined are silenced: those points are skipped)."""
+        # a one-entry cache: the Simplex certificate and the diagnostics of the same sample ask
+        # for the same evaluation
+        key = (Xp.tobytes(), th_u.tobytes(), None if th_c is None else th_c.tobytes(), policy, with_phi)
+        if self._cache_key == key:
+            return self._cache_val
         with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-            return self._evaluate(Xp, th_u, th_c, policy, with_phi)
+            out = self._evaluate(Xp, th_u, th_c, policy, with_phi)
+        self._cache_key, self._cache_val = key, out
+        return out
 
     def _evaluate(self, Xp: np.ndarray, th_u: np.ndarray, th_c: np.ndarray | None = None,
                   policy: str = "actor", with_phi: bool = False):
@@ -372,7 +383,13 @@ class CriticEngine:
         s, zs = Xp[:, :k] + Xp[:, k:], Xp[:, k:]
         F, G, fd, z = self._model(s, zs)
         if S.feedforward:
-            ud = dyn.u_d(z) if self.z_moves else np.broadcast_to(dyn.u_d(z[:1]), (z.shape[0], self.m))
+            if self.z_moves:
+                ud = dyn.u_d(z)
+            else:  # every point has the reference's z: one u_d, cached while z stays (constant references)
+                key = z[0].tobytes()
+                if self._ud_key != key:
+                    self._ud_key, self._ud_val = key, dyn.u_d(z[:1])
+                ud = np.broadcast_to(self._ud_val, (z.shape[0], self.m))
             lamv = None if self.lam is None else np.maximum(self.lam - np.abs(ud), 1e-3 * self.lam)
         else:
             ud = None
