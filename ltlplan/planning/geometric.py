@@ -104,6 +104,8 @@ MAX_HOP = 2.0
 #: portals are shrunk by this much at each end (at most 0.45 of their length), so that the
 #: shortest path keeps off the obstacles' corners
 CORNER_MARGIN = 0.75
+#: stages in corridors (False: the chain of cells; for bench/workspaces.py's comparison)
+_CORRIDORS = True
 #: the second bound of a one-sided edge row lies this many set sizes beyond the far side
 WIDE = 2.0
 
@@ -509,7 +511,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
     other_rows = _other_rows(mission, ws, kept)
     speed = _speed_states(mission, pos, x_start)
     corridor = None
-    if len(steps) > 1 and all(kind != "track" for kind, *_ in steps):
+    if _CORRIDORS and len(steps) > 1 and all(kind != "track" for kind, *_ in steps):
         try:
             corridor = _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS,
                                         p0, x_start, q0, s0, first, other_rows, speed, C)
