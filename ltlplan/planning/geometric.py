@@ -785,7 +785,20 @@ def _clear_path(start, goal, space, margins, max_vertices: int = 400):
         comp = next((c for c in polygons_of(E) if c.distance(Point(*ends[0])) <= 1e-9), None)
         if comp is None or comp.distance(Point(*ends[1])) > 1e-9:
             continue
-        verts = [np.asarray(r.coords)[:-1] for r in [comp.exterior, *comp.interiors]]
+        # shortest paths bend only at reflex vertices of the free region: those where its
+        # boundary turns right (oriented: the outer ring counter-clockwise, holes clockwise)
+        from shapely.geometry.polygon import orient
+
+        comp = orient(comp, sign=1.0)
+        verts = []
+        for r in [comp.exterior, *comp.interiors]:
+            R = np.asarray(r.coords)[:-1]
+            if len(R) < 3:
+                continue
+            e1 = R - np.roll(R, 1, axis=0)
+            e2 = np.roll(R, -1, axis=0) - R
+            cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+            verts.append(R[cross < 0])
         V = np.vstack([ends[0][None], ends[1][None], *verts])
         if len(V) > max_vertices:
             return None
@@ -945,18 +958,23 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
 
     loops: dict = {}
 
+    by_letter: dict = {}
+    for c in cells:
+        if ok_cell[c.index]:
+            by_letter.setdefault(cell_letter[c.index], []).append(c.polygon)
+    letter_space: dict = {}
+
     def allowed(src, dst) -> Any:
         key = (src, dst)
         if key not in loops:
             keep = []
-            for c in cells:
-                a = cell_letter[c.index]
-                if not ok_cell[c.index]:
-                    continue
+            for a, polys in by_letter.items():
                 at_src = step2(src, a) == src
                 at_dst = step2(dst, a) == dst
                 if (at_src and at_dst) or (src != dst and step2(src, a) == dst and at_dst):
-                    keep.append(c.polygon)
+                    if a not in letter_space:
+                        letter_space[a] = unary_union(polys)
+                    keep.append(letter_space[a])
             U = unary_union(keep) if keep else B.difference(B)
             eps = 1e-7 * max(1.0, float(np.hypot(B.bounds[2] - B.bounds[0], B.bounds[3] - B.bounds[1])))
             loops[key] = U.buffer(eps, join_style="mitre").buffer(-eps, join_style="mitre")
