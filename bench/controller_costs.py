@@ -5,9 +5,14 @@ For each case, all in the same run and from the same initial state:
 * ``warm start``: the controller's ``init: lqr`` weights, deployed frozen (no learning);
 * ``learned``: the same controller after ``--learn`` seconds of learning (``critic_law``
   as given), deployed frozen;
-* ``optimum``: direct shooting with ``scipy.optimize.minimize`` (L-BFGS-B) over a piecewise
-  constant input on ``--intervals`` intervals, started from the better of the two policies'
-  input sequences (so it can only improve on them).
+* ``optimum``: direct shooting over a piecewise-constant input on ``--intervals`` intervals
+  (refined ``--levels - 1`` times by halving), started from the better of the two policies'
+  input sequences: L-BFGS-B on a fixed-step RK4 model batched over the forward-difference
+  perturbations (one vectorised simulation per gradient), inside trust-region boxes (a
+  trajectory leaving the safe set has no cost).  The input found is re-integrated with
+  ``solve_ivp``: the printed optimum is the cost of a real input, an upper bound of the true
+  optimum (open-loop shooting of an unstable plant over a long horizon is ill-posed; then the
+  best policy's cost is printed).
 
 Every cost is the same discounted cost ``J = int_0^T e^{-gamma t} (e_s^T Q e_s + R(mu)) dt``
 over ``T = --horizon`` seconds, computed by an **independent** integration with
@@ -16,7 +21,7 @@ policy evaluated continuously (``mu = u - u_d(z)`` and the bound ``lambda - |u_d
 feedforward, ``mu = u`` otherwise).  The gap is ``(J - J_opt) / J_opt``.
 
 Usage: ``python bench/controller_costs.py [--learn 40] [--horizon 10] [--intervals 40]
-[--critic-law extrapolation]``
+[--levels 2] [--critic-law extrapolation] [--cases pendulum,...]``
 """
 
 from __future__ import annotations
@@ -125,8 +130,8 @@ class Cost:
         J, y = 0.0, np.r_[self.x0, 0.0]
         for j in range(M):  # restart at each switch: the integrand is discontinuous there
             sol = solve_ivp(rhs, (j * dt, (j + 1) * dt), y, rtol=1e-7, atol=1e-9)
-            if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
-                return 1e30
+            if not sol.success or not np.all(np.isfinite(sol.y[:, -1])) or sol.y[-1, -1] > 1e9:
+                return 1e30  # no cost (left the set, or blew up: not worth integrating further)
             y = sol.y[:, -1]
         return float(y[-1])
 
@@ -277,6 +282,14 @@ def main(argv=None) -> int:
         Jl, soll = C.of_policy(ctrl.policy)
         best_pol, best_sol = (ctrl.policy, soll) if Jl <= Jw else (warm.policy, solw)
         v0 = C.inputs_of(best_pol, best_sol, a.intervals)
+        J0 = C.of_inputs(v0)
+        if not J0 <= 1.5 * min(Jw, Jl):
+            # the policy's own input, replayed open loop, already misses by far: single shooting
+            # is ill-posed here (an unstable plant over a long horizon); keep the best policy's cost
+            print(f"  {name}: open-loop replay of the best policy's input costs {J0:.4g} (1e30: blew up) against "
+                  f"{min(Jw, Jl):.6g} closed loop: shooting skipped (ill-posed)", flush=True)
+            rows.append((name, Jw, Jl, min(Jw, Jl), res.converged, time.perf_counter() - t0))
+            continue
         Jo, _, hist = C.optimum(v0, levels=a.levels)
         for M, Jm, Ji in hist:
             print(f"  {name}: shooting on {M} intervals: model cost {Jm:.6g}, re-integrated {Ji:.6g}",
