@@ -19,6 +19,7 @@ Usage (from the repository root)::
 
     python bench/sweep.py                # the 400 runs (about a minute and a half on 2 cores)
     python bench/sweep.py --grid 10      # a 10 x 10 grid (100 runs) over the same square
+    python bench/sweep.py --grid 10 --rounds 4   # 4 x 100 runs, the four ways in turn (shared machine)
 
 The load average is printed before and after: on a shared machine the numbers move with it.
 """
@@ -115,6 +116,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--grid", type=int, default=None, metavar="K",
                     help="a K x K grid instead of the campaign's 20 x 20 (quicker)")
+    ap.add_argument("--rounds", type=int, default=1, metavar="R",
+                    help="run the four ways R times in turn and sum (fairer on a shared machine)")
     args = ap.parse_args()
 
     from ltlplan.campaign import load_campaign
@@ -130,13 +133,26 @@ def main() -> None:
     n = campaign.n_runs
     specs = list(campaign.runs())
     load0 = os.getloadavg()
-    print(f"campaign {path.name}: {n} runs; {os.cpu_count()} cores; "
+    print(f"campaign {path.name}: {n} runs x {args.rounds} round(s); {os.cpu_count()} cores; "
           f"load average before {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}")
-    t_run, c_run = _plain_run_loop(campaign, specs)
-    t_loop, c_loop, rows_loop = _loop(campaign, specs)
-    tmp = tmpdir.name
-    t1, c1, rows1, parts1 = _sweep(campaign, 1, Path(tmp) / "w1")
-    t2, c2, rows2, parts2 = _sweep(campaign, 2, Path(tmp) / "w2")
+    # --rounds R: the four ways R times in turn, summed (on a shared machine the load then falls
+    # on all four alike; CPU times also move with the load, e.g. a busy sibling hyperthread)
+    t_run = c_run = t_loop = c_loop = t1 = c1 = t2 = c2 = 0.0
+    parts1: dict[str, float] = {}
+    parts2: dict[str, float] = {}
+    for r in range(args.rounds):
+        dt, dc = _plain_run_loop(campaign, specs)
+        t_run, c_run = t_run + dt, c_run + dc
+        dt, dc, rows_loop = _loop(campaign, specs)
+        t_loop, c_loop = t_loop + dt, c_loop + dc
+        dt, dc, rows1, p1 = _sweep(campaign, 1, Path(tmpdir.name) / f"w1-{r}")
+        t1, c1 = t1 + dt, c1 + dc
+        dt, dc, rows2, p2 = _sweep(campaign, 2, Path(tmpdir.name) / f"w2-{r}")
+        t2, c2 = t2 + dt, c2 + dc
+        for acc, p in ((parts1, p1), (parts2, p2)):
+            for k, v in p.items():
+                acc[k] = acc.get(k, 0.0) + v
+    n = n * args.rounds  # runs per way, all rounds
     tmpdir.cleanup()
     load1 = os.getloadavg()
     same = _strip(rows_loop) == _strip(rows1) == _strip(rows2)
