@@ -13,7 +13,7 @@ file                   what it shows
 ``critic.png``         the critic weights over time
 ``automaton.png``      the co-safe (and safe) automaton, with the path taken highlighted
 ``map.png``            missions with a workspace: bounds, obstacles and their clearance, the
-                       convex cells, the regions, the planned cell path (waypoints) and the
+                       convex cells, the regions, the planned route (waypoints) and the
                        executed trajectory
 =====================  =====================================================================
 
@@ -47,7 +47,7 @@ PLOT_FILES = {
     "control.png": "intermittent control with event instants (paper Fig. 3)",
     "critic.png": "critic weights over time",
     "automaton.png": "automaton with the path taken",
-    "map.png": "workspace map: obstacles, cells, regions, planned cell path, trajectory",
+    "map.png": "workspace map: obstacles, cells, regions, planned route, trajectory",
 }
 
 _COLORS = ["tab:blue", "tab:orange", "tab:purple", "tab:red", "tab:brown", "tab:cyan",
@@ -909,12 +909,12 @@ def plot_map(result):
     ax = fig.add_subplot(1, 1, 1)
     xmin, xmax, ymin, ymax = ws.bounds
     draw_workspace(ax, ws)
-    path = np.array([ws.cells[c].centre for c in plan.cell_path]) if plan.cell_path else None
-    if path is not None:
-        ax.plot(path[:, 0], path[:, 1], color="tab:blue", linewidth=0.8, linestyle=":",
-                label="planned cell path (cell centres)")
     wps = np.array([st.waypoint for st in plan.stages if st.waypoint is not None])
     if len(wps):
+        route = wps if plan.x0 is None else np.vstack(
+            [np.asarray(plan.x0, float)[list(ws.states)][None], wps])
+        ax.plot(route[:, 0], route[:, 1], color="tab:blue", linewidth=0.8, linestyle=":",
+                label="planned route")
         ax.plot(wps[:, 0], wps[:, 1], "o", color="tab:blue", markersize=3,
                 label="stage waypoints")
     segs = _segments(result)
