@@ -8,7 +8,10 @@ Q = 800, no exploration) for 30 s from ``init: random`` and compares the learned
 the LQR warm start's weights (the learned weights are the critic's own; the LQR weights are
 only the yardstick).
 
-Usage: ``python bench/simplex.py [--seeds 10] [--init random]``
+``--vl2010``: instead, the Vamvoudakis-Lewis problem from zero and random weights, with the
+time per 100 s of simulated learning.
+
+Usage: ``python bench/simplex.py [--seeds 10] [--init random] [--vl2010]``
 """
 
 from __future__ import annotations
@@ -43,11 +46,40 @@ def mission_row(seed: int, init: str, backup: str) -> list[str]:
     return [str(seed), backup, ok, f"{bt:.2f}", "yes" if cert else "no", f"{wall:.1f}"]
 
 
+def vl2010_table() -> None:
+    """Vamvoudakis-Lewis (controller-math.md) from zero and 5 random starts, 100 s each, no
+    exploration: time per 100 s simulated (CPU and wall) and the value/policy error on [-1, 1]^2."""
+    prob = TrackingProblem(get_model("paper"), Reference.constant([0.0, 0.0]))
+    G = np.linspace(-1, 1, 21)
+    grid = np.array([[a, b] for a in G for b in G])
+    V_star = 0.5 * grid[:, 0] ** 2 + grid[:, 1] ** 2
+    u_star = -(np.cos(2 * grid[:, 0]) + 2) * grid[:, 1]
+    print()
+    print("VL2010 (Q = 1, unbounded input, no discount), 100 s of learning, no exploration")
+    print("| init | seed | backup | CPU [s] | wall [s] | steps | value error | policy error | backup applied [s] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for init, seed in [("zero", 0)] + [("random", s) for s in range(5)]:
+        for backup in ("auto", "none"):
+            c = BarrierActorCritic(Q=1.0, input_bound=None, discount=0.0, basis="quadratic-error", init=init,
+                                   seed=seed, exploration=None, critic_law="extrapolation", backup=backup)
+            w, cpu = time.perf_counter(), time.process_time()
+            r = c.learn(prob, np.array([0.5, -0.5]), 100.0)
+            cpu, w = time.process_time() - cpu, time.perf_counter() - w
+            eV = float(np.abs(c.value(0.0, grid) - V_star).max() / np.abs(V_star).max())
+            eu = float(np.abs(c.policy(0.0, grid)[:, 0] - u_star).max() / np.abs(u_star).max())
+            print(f"| {init} | {seed} | {backup} | {cpu:.2f} | {w:.2f} | {r.n_steps} | {eV:.1e} | {eu:.1e} | "
+                  f"{r.backup_time:.2f} |", flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--init", default="random", choices=["random", "zero"])
+    ap.add_argument("--vl2010", action="store_true", help="only the VL2010 timing table")
     a = ap.parse_args(argv)
+    if a.vl2010:
+        vl2010_table()
+        return 0
     print(f"missions/paper_example.yaml, init: {a.init}, critic_law: extrapolation (default)")
     print("| seed | backup | outcome | backup applied [s] | learned actor certified | wall [s] |")
     print("|---|---|---|---|---|---|")
