@@ -648,6 +648,7 @@ class BarrierActorCritic(ParamsMixin):
                                   f"({'rows of the safe set' if problem.safe_set is not None else 'states'})")
         Qm = self._Q_matrix(Qa, k)
         names = _coord_labels(problem, k)
+        basis: Basis
         if isinstance(self.basis, str):
             idx = range(k) if self.basis == "quadratic-error" or (self.basis == "auto" and ff) else None
             basis = QuadraticBasis(2 * k, idx, labels=names)
@@ -719,6 +720,8 @@ class BarrierActorCritic(ParamsMixin):
         return res
 
     def _store(self, S: "_Setup", res: LearningResult) -> None:
+        if res.critic_weights is None or res.actor_weights is None:  # pragma: no cover
+            raise ControllerError("internal: the actor-critic run reported no weights")
         self.critic_weights_ = res.critic_weights.copy()
         self.actor_weights_ = res.actor_weights.copy()
         self.basis_labels_ = res.basis_labels
@@ -799,6 +802,7 @@ class _Setup:
         elif self.actor_kind == "linear":
             self.q = self.m * 2 * self.k
         else:
+            assert self.actor_feat is not None  # actor_kind "custom": actor_basis is a Basis
             self.q = self.m * self.actor_feat.size
 
     def check_feedforward(self, t0: float, duration: float) -> None:
@@ -822,7 +826,7 @@ class _Setup:
                 if self.actor_kind == "critic":
                     self.q = self.basis.size
             self.notes.append("tracking = auto: feedforward u = u_d(z) + mu (the reference is exactly "
-                              "trackable)" if self.feedforward else
+                              "trackable)" if note is None else
                               "tracking = auto: paper (no feedforward: " + note.split(": ", 1)[-1] + ")")
             return
         note, _ = check_reference(self.problem, t0, duration, self.lam)
@@ -851,7 +855,11 @@ class _Setup:
     def actor_features(self, X: np.ndarray, Ga: np.ndarray | None = None) -> np.ndarray:
         if self.actor_kind == "critic":
             return self.critic_features(X, Ga)
-        phi = X if self.actor_kind == "linear" else self.actor_feat.phi(X)
+        if self.actor_kind == "linear":
+            phi = X
+        else:
+            assert self.actor_feat is not None  # actor_kind "custom": actor_basis is a Basis
+            phi = self.actor_feat.phi(X)
         return np.kron(np.eye(self.m), phi[None, :])
 
     def critic_v(self, X: np.ndarray, th_c: np.ndarray) -> np.ndarray:
@@ -953,6 +961,8 @@ def _partial_record(rec_t, rec_y, rec_u, events, T, i_s: slice, i_z: slice, m: i
 def _dense_x(stepper: DormandPrince, T, i_s: slice, t_prev: float, t: float):
     """The accepted step's quartic interpolant on ``[t_prev, t]``, in plant coordinates:
     ``fn(ts) -> (len(ts), n)`` (the monitor's ``dense`` argument, see :func:`event_aware`)."""
+    if stepper.K is None or stepper._y is None:  # pragma: no cover - called after a step
+        raise ControllerError("internal: dense output before the first solver step")
     K, t0, h, y0 = stepper.K.copy(), stepper._t, stepper._h, stepper._y.copy()
     KP = K.T @ _DP_P
 
@@ -987,7 +997,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     alpha_u = float(ctrl.actor_rate) if learning else 0.0
     basis = S.basis
     quad = isinstance(basis, QuadraticBasis)
-    if quad:
+    if isinstance(basis, QuadraticBasis):
         BI, BJ = basis.I, basis.J
     sampling = S.sampling
     continuous = sampling == "continuous"
@@ -1012,6 +1022,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     def ud_of(z):
         """u_d(z), cached for the last z (a constant reference is evaluated once)."""
         if ud_cache["z"] is None or not np.array_equal(ud_cache["z"], z):
+            assert isinstance(dyn, FeedforwardDynamics)  # u_d is only asked for with feedforward
             ud_cache["z"], ud_cache["ud"] = z.copy(), dyn.u_d(z)
         return ud_cache["ud"]
 
@@ -1224,19 +1235,20 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     L_safety = float(ctrl.lipschitz_safety)
     rng_L = np.random.default_rng(12345)
     guard_on = (ctrl.safety_guard is not None) and (not ident) and sampling == "event" and lam is not None
-    s_guard = float(ctrl.safety_guard) if guard_on else math.inf
+    s_guard = float(ctrl.safety_guard) if guard_on and ctrl.safety_guard is not None else math.inf
+    lam_guard = float(lam) if guard_on and lam is not None else 0.0  # guard_on needs an input bound
     s_release = s_guard - 1.0
     s_fade0 = s_guard - 2.0
     rho_guard2 = 0.05 ** 2           # the safeguard re-samples its push-back direction every 0.05 in s
 
     def v_batch_for(th_u):
-        if critic_actor and quad:
+        if critic_actor and isinstance(basis, QuadraticBasis):
             Pm = basis.matrix(th_u)
 
-            def vb(P):
+            def vb_quadratic(P):
                 Ga = dyn.G_aug(P)
                 return -np.einsum("nim,ni->nm", Ga, P @ Pm) / gamma1
-            return vb
+            return vb_quadratic
 
         def vb(P):
             return np.stack([S.actor_features(Xi) @ th_u for Xi in P])
@@ -1264,9 +1276,10 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     model = ctrl.trigger == "model" or (ctrl.trigger == "auto" and not learning)
     sig2 = float(ctrl.model_decrease)
     dyn_on = sampling == "event" and ctrl.dynamic_theta is not None and lam is not None
-    dyn_theta = float(ctrl.dynamic_theta) if dyn_on else math.inf
+    dyn_theta = float(ctrl.dynamic_theta) if dyn_on and ctrl.dynamic_theta is not None else math.inf
     dyn_rate = float(ctrl.dynamic_rate)
     tol = getattr(S.problem, "tolerance", None)
+    tol_f = float(tol) if tol is not None else 0.0
     pfrac = float(ctrl.practical_fraction)
     practical = sampling == "event" and tol is not None and pfrac > 0 and S.qmin > 0
 
@@ -1282,7 +1295,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             Dz = np.ones(k)
             Dz[:kb] = CmC / ((zq[:kb] - cb) * (Cb - zq[:kb]))
             smin = float(Dz.min()) if eyeA else float(np.linalg.svd(Dz[:, None] * A, compute_uv=False).min())
-        rho = pfrac * float(tol) * smin
+        rho = pfrac * tol_f * smin
         return S.qmin * rho * rho
 
     def lyap_w(th_c):
@@ -1405,7 +1418,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                     act = np.abs(sb) > s_release
                     Gb = S.dyn.G(y[i_s])[:kb]
                     w = sb[act] @ Gb[act]
-                    v_app = -lam * 2.6466524123622457 * np.sign(w)       # u = -0.99 lam sign(w)
+                    v_app = -lam_guard * 2.6466524123622457 * np.sign(w)  # u = -0.99 lam sign(w)
                     sig = 0.0
                     n_guard[0] += 1
                 else:
@@ -1674,7 +1687,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         mean_inter_event_time=float(iet.mean()) if iet.size else math.nan,
         critic_history=Y[:, i_th].copy(), actor_history=np.asarray(rec_thu),
         critic_error=np.asarray(rec_ec, dtype=float),
-        min_safety_margin=float(P.margin(xs).min()) if P is not None else math.inf,
+        min_safety_margin=float(np.min(P.margin(xs))) if P is not None else math.inf,
         max_abs_u=float(np.abs(U).max()) if U.size else 0.0, cost=float(Y[-1, i_J]),
         stop_reason=stop, t_final=float(ts[-1]), x_final=xs[-1].copy(), critic_weights=th_c,
         actor_weights=th_u, basis_labels=tuple(basis.labels),

@@ -94,11 +94,12 @@ def event_aware(monitor: Monitor | None) -> Callable[..., bool] | None:
                        for p in inspect.signature(monitor).parameters.values())
     except (TypeError, ValueError):
         dense_ok = False
+    call: Callable[..., bool] = monitor  # its keywords were read from its signature above
     if takes and dense_ok:
-        return lambda t, x, event=False, dense=None: monitor(t, x, event=event, dense=dense)
+        return lambda t, x, event=False, dense=None: call(t, x, event=event, dense=dense)
     if takes:
-        return lambda t, x, event=False, dense=None: monitor(t, x, event=event)
-    return lambda t, x, event=False, dense=None: monitor(t, x)
+        return lambda t, x, event=False, dense=None: call(t, x, event=event)
+    return lambda t, x, event=False, dense=None: call(t, x)
 
 #: entry-point group for third-party controllers
 ENTRY_POINT_GROUP = "ltlplan.controllers"
@@ -202,11 +203,13 @@ class TrackingProblem:
         if not np.all(np.isfinite(z)):
             j = int(np.flatnonzero(~np.all(np.isfinite(z), axis=1))[0])
             raise ControllerError(f"reference {self.reference.name!r} is not finite at t = {ts[j]:.6g}")
-        marg = P.margin(z)
+        marg = np.atleast_1d(P.margin(z))
         j = int(np.argmin(marg))
         if marg[j] <= 0:
             j = int(np.flatnonzero(marg <= 0)[0])
-            i, _, d = P.violated_row(z[j])
+            row = P.violated_row(z[j])
+            assert row is not None  # the margin is <= 0 there
+            i, _, d = row
             raise ControllerError(
                 f"reference {self.reference.name!r} leaves the safe set at t = {ts[j]:.6g} "
                 f"(z = {np.round(z[j], 6).tolist()}): {self._row_label(i)} violated by {-d:.3g}")
@@ -528,7 +531,7 @@ def register(name: str) -> Callable[[type], type]:
             raise ControllerError(f"controller name {name!r} is already registered by "
                                   f"{other.__module__}.{other.__qualname__}")
         _REGISTRY[name] = cls
-        cls.registered_name = name
+        setattr(cls, "registered_name", name)  # any class: the attribute is added to it here
         return cls
 
     return deco

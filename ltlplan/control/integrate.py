@@ -69,7 +69,7 @@ class DormandPrince:
         self.n_rejected = 0
         self._t = 0.0
         self._h = 0.0
-        self._y = None
+        self._y: np.ndarray | None = None
 
     def initial_step(self, t: float, y: np.ndarray, f: np.ndarray) -> float:
         """Hairer's starting step estimate (one extra evaluation)."""
@@ -122,6 +122,8 @@ class DormandPrince:
 
     def dense(self, t: float) -> np.ndarray:
         """State at ``t`` inside the last attempted step (quartic interpolant)."""
+        if self.K is None or self._y is None:
+            raise RuntimeError("DormandPrince.dense() before the first step")
         x = (t - self._t) / self._h
         p = np.array([x, x * x, x ** 3, x ** 4])
         return self._y + self._h * (self.K.T @ (_P @ p))
