@@ -5,14 +5,15 @@ For each case, all in the same run and from the same initial state:
 * ``warm start``: the controller's ``init: lqr`` weights, deployed frozen (no learning);
 * ``learned``: the same controller after ``--learn`` seconds of learning (``critic_law``
   as given), deployed frozen;
-* ``optimum``: direct shooting over a piecewise-constant input on ``--intervals`` intervals
-  (refined ``--levels - 1`` times by halving), started from the better of the two policies'
-  input sequences: L-BFGS-B on a fixed-step RK4 model batched over the forward-difference
-  perturbations (one vectorised simulation per gradient), inside trust-region boxes (a
-  trajectory leaving the safe set has no cost).  The input found is re-integrated with
-  ``solve_ivp``: the printed optimum is the cost of a real input, an upper bound of the true
-  optimum (open-loop shooting of an unstable plant over a long horizon is ill-posed; then the
-  best policy's cost is printed).
+* ``optimum``: direct shooting, L-BFGS-B on a fixed-step RK4 model batched over the
+  forward-difference perturbations (one vectorised simulation per gradient), over piecewise-
+  constant offsets ``w_j`` added to each frozen policy's unsaturated feedback,
+  ``v = v_pol(t, x) + w_j`` on ``--intervals`` intervals (refined ``--levels - 1`` times by
+  halving), from ``w = 0``.  The feedback keeps every perturbed trajectory near the closed loop,
+  so this is well posed on unstable plants too (open-loop single shooting is not: ``--open-loop``
+  adds it, from the best policy's input, where its replay does not blow up).  Every input found
+  is re-integrated with ``solve_ivp``: the printed optimum is the best cost of a real input, an
+  upper bound of the true optimum.
 
 Every cost is the same discounted cost ``J = int_0^T e^{-gamma t} (e_s^T Q e_s + R(mu)) dt``
 over ``T = --horizon`` seconds, computed by an **independent** integration with
@@ -41,6 +42,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from ltlplan.control import TrackingProblem  # noqa: E402
 from ltlplan.control.actor_critic import BarrierActorCritic, saturation_cost  # noqa: E402
 from ltlplan.control.barrier import BarrierTransform  # noqa: E402
+from ltlplan.control.basis import QuadraticBasis  # noqa: E402
 from ltlplan.control.feedforward import steady_input  # noqa: E402
 from ltlplan.systems import ControlAffine, Polytope, Reference, get_model  # noqa: E402
 
@@ -239,6 +241,122 @@ class Cost:
                 w = np.repeat(w, 2, axis=0)
         return hist[-1][2], v, hist
 
+    # ---------------------------------------------- closed loop: policy + piecewise-constant offsets
+    def feedback(self, ctrl: BarrierActorCritic):
+        """The frozen actor's unsaturated feedback ``v(t, x)`` vectorised over ``x (B, n)``
+        (quadratic critic-actor: ``v = -G_aug(X)^T P X / gamma1``), checked against ``policy``."""
+        S = ctrl._S
+        assert isinstance(S.basis, QuadraticBasis) and S.actor_kind == "critic"
+        P = S.basis.matrix(ctrl.actor_weights_)
+        T, dyn, g1 = S.T, S.dyn, S.gamma1
+
+        def v(t, x):
+            zs = T.to_s(self.prob.reference.sample(t), check=False)
+            s = T.to_s(x, check=False)
+            X = np.concatenate([s - zs, np.broadcast_to(zs, s.shape)], axis=-1)
+            return -np.einsum("bim,ij,bj->bm", dyn.G_aug(X), P, X) / g1
+
+        x = self.x0[None, :] * 0.9
+        u = self.u_of_v(0.3, v(0.3, x)[0])
+        assert np.allclose(u, ctrl.policy(0.3, x[0]), rtol=1e-9, atol=1e-12), (u, ctrl.policy(0.3, x[0]))
+        return v
+
+    def u_of_v(self, t, v):
+        """Applied input of the unsaturated feedback ``v`` (as the controller applies it)."""
+        ud = self.ud(self.prob.reference.sample(t))
+        if self.lam is None:
+            return ud + v
+        lv = np.maximum(self.lam - np.abs(ud), 1e-3 * self.lam) if self.ff else self.lam
+        return ud + lv * np.tanh(v / lv)
+
+    def batch_closed(self, vfb, W: np.ndarray, sub: int = 8) -> np.ndarray:
+        """RK4 costs (the optimiser's model) of ``v = vfb(t, x) + W[:, j]`` on interval ``j``,
+        vectorised over the batch ``W (B, M, m)``."""
+        B, M, m = W.shape
+        h = self.T / M / sub
+        f, g = self.sys.f, self.sys.g
+        lam, g1, gamma = self.lam, self.g1, self.gamma
+        x = np.repeat(self.x0[None, :], B, axis=0)
+        J = np.zeros(B)
+        zs_cache: dict = {}
+
+        def zinfo(t):
+            if t not in zs_cache:
+                z = self.prob.reference.sample(t)
+                zs_cache[t] = (self.tr.to_s(z, check=False), self.ud(z))
+            return zs_cache[t]
+
+        def deriv(t, x, w):
+            zs, ud = zinfo(t)
+            v = vfb(t, x) + w
+            if lam is None:
+                mu, R = v, g1 * np.sum(v * v, axis=1)
+            else:
+                lv = np.maximum(lam - np.abs(ud), 1e-3 * lam) if self.ff else np.full(m, lam)
+                a = v / lv
+                mu = lv * np.tanh(a)
+                R = 2.0 * g1 * np.sum(lv * lv * (a * np.tanh(a) - (np.logaddexp(a, -a) - math.log(2.0))), axis=1)
+            xd = f(x) + np.einsum("bij,bj->bi", g(x), ud + mu)
+            e = self.tr.to_s(x, check=False) - zs
+            return xd, math.exp(-gamma * t) * (np.einsum("bi,ij,bj->b", e, self.Q, e) + R)
+
+        with np.errstate(all="ignore"):
+            for j in range(M):
+                w = W[:, j, :]
+                for i in range(sub):
+                    t = (j * sub + i) * h
+                    k1, c1 = deriv(t, x, w)
+                    k2, c2 = deriv(t + h / 2, x + h / 2 * k1, w)
+                    k3, c3 = deriv(t + h / 2, x + h / 2 * k2, w)
+                    k4, c4 = deriv(t + h, x + h * k3, w)
+                    x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+                    J = J + h / 6 * (c1 + 2 * c2 + 2 * c3 + c4)
+        return np.where(np.isfinite(J), J, 1e30)
+
+    def of_closed(self, vfb, w: np.ndarray) -> float:
+        """solve_ivp cost of ``v = vfb(t, x) + w[j]`` (restarted at every switch)."""
+        M = w.shape[0]
+        dt = self.T / M
+        f, g = self.sys.f, self.sys.g
+        J, y = 0.0, np.r_[self.x0, 0.0]
+        for j in range(M):
+            def rhs(t, y, j=j):
+                x = y[:-1]
+                u = self.u_of_v(t, vfb(t, x[None, :])[0] + w[j])
+                return np.r_[f(x) + g(x) @ u, self.running(t, x, u)]
+
+            sol = solve_ivp(rhs, (j * dt, (j + 1) * dt), y, rtol=1e-8, atol=1e-10)
+            if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
+                return 1e30
+            y = sol.y[:, -1]
+        return float(y[-1])
+
+    def optimum_closed(self, vfb, M: int, levels: int = 2, maxiter: int = 200) -> tuple[float, list]:
+        """Shooting over piecewise-constant offsets on the frozen policy's feedback (well posed on
+        unstable plants: the feedback keeps every perturbed trajectory near the closed loop), from
+        zero offsets, L-BFGS-B with a batched forward-difference gradient; ``levels - 1``
+        halvings.  Returns the solve_ivp cost of the final input and ``(M, model, solve_ivp)``."""
+        w = np.zeros((M, self.sys.m))
+        hist = []
+        for lev in range(levels):
+            M, m = w.shape
+            eps = 1e-7
+
+            def fun(x):
+                P = np.repeat(x.reshape(1, M, m), 1 + M * m, axis=0)
+                P[1:].reshape(M * m, M * m)[np.diag_indices(M * m)] += eps
+                c = self.batch_closed(vfb, P)
+                return float(c[0]), (c[1:] - c[0]) / eps
+
+            res = minimize(fun, w.ravel(), jac=True, method="L-BFGS-B",
+                           options=dict(maxiter=maxiter, ftol=1e-13, gtol=1e-9))
+            print(f"    L-BFGS-B on {M} offsets: {res.nit} iterations", flush=True)
+            w = res.x.reshape(M, m)
+            hist.append((M, float(res.fun), self.of_closed(vfb, w)))
+            if lev < levels - 1:
+                w = np.repeat(w, 2, axis=0)
+        return hist[-1][2], hist
+
     def inputs_of(self, pol, sol, M: int) -> np.ndarray:
         dt = self.T / M
         out = []
@@ -264,6 +382,7 @@ def main(argv=None) -> int:
     ap.add_argument("--intervals", type=int, default=40, help="shooting intervals (first level)")
     ap.add_argument("--levels", type=int, default=2, help="refinements (intervals doubled each)")
     ap.add_argument("--critic-law", default="extrapolation")
+    ap.add_argument("--open-loop", action="store_true", help="also open-loop shooting (slow)")
     ap.add_argument("--cases", default="", help="comma-separated substrings of case names")
     a = ap.parse_args(argv)
     rows = []
@@ -280,29 +399,41 @@ def main(argv=None) -> int:
         C = Cost(prob, ctrl, x0, a.horizon)
         Jw, solw = C.of_policy(warm.policy)
         Jl, soll = C.of_policy(ctrl.policy)
-        best_pol, best_sol = (ctrl.policy, soll) if Jl <= Jw else (warm.policy, solw)
-        v0 = C.inputs_of(best_pol, best_sol, a.intervals)
-        J0 = C.of_inputs(v0)
-        if not J0 <= 1.5 * min(Jw, Jl):
-            # the policy's own input, replayed open loop, already misses by far: single shooting
-            # is ill-posed here (an unstable plant over a long horizon); keep the best policy's cost
-            print(f"  {name}: open-loop replay of the best policy's input costs {J0:.4g} (1e30: blew up) against "
-                  f"{min(Jw, Jl):.6g} closed loop: shooting skipped (ill-posed)", flush=True)
-            rows.append((name, Jw, Jl, min(Jw, Jl), res.converged, time.perf_counter() - t0))
-            continue
-        Jo, _, hist = C.optimum(v0, levels=a.levels)
-        for M, Jm, Ji in hist:
-            print(f"  {name}: shooting on {M} intervals: model cost {Jm:.6g}, re-integrated {Ji:.6g}",
-                  flush=True)
-        Jo = min(Jo, Jw, Jl)
-        rows.append((name, Jw, Jl, Jo, res.converged, time.perf_counter() - t0))
+        # the optimum: shooting over piecewise-constant offsets on each frozen policy's feedback
+        # (well posed on unstable plants), then open-loop shooting from the best policy's input
+        # where that is well posed; the best re-integrated cost of all (each a real input)
+        Jo, how = min(Jw, Jl), "policy"
+        for lab, c in (("learned", ctrl), ("warm", warm)):
+            Jc, hist = C.optimum_closed(C.feedback(c), a.intervals, levels=a.levels)
+            for M, Jm, Ji in hist:
+                print(f"  {name}: {lab} policy + offsets on {M} intervals: model {Jm:.6g}, re-integrated {Ji:.6g}",
+                      flush=True)
+            if Jc < Jo:
+                Jo, how = Jc, f"{lab}+offsets"
+        if a.open_loop:
+            best_pol, best_sol = (ctrl.policy, soll) if Jl <= Jw else (warm.policy, solw)
+            v0 = C.inputs_of(best_pol, best_sol, a.intervals)
+            J0 = C.of_inputs(v0)
+            if not J0 <= 1.5 * min(Jw, Jl):
+                # the policy's input replayed open loop already misses by far: open-loop shooting
+                # is ill-posed here (an unstable plant over a long horizon)
+                print(f"  {name}: open-loop replay costs {J0:.4g} (1e30: blew up) against {min(Jw, Jl):.6g} "
+                      f"closed loop: open-loop shooting skipped (ill-posed)", flush=True)
+            else:
+                Jol, _, hist = C.optimum(v0, levels=a.levels)
+                for M, Jm, Ji in hist:
+                    print(f"  {name}: open loop on {M} intervals: model {Jm:.6g}, re-integrated {Ji:.6g}",
+                          flush=True)
+                if Jol < Jo:
+                    Jo, how = Jol, "open loop"
+        rows.append((name, Jw, Jl, Jo, how, res.converged, time.perf_counter() - t0))
     print(f"critic_law = {a.critic_law}, learning {a.learn:g} s, cost over T = {a.horizon:g} s, "
           f"shooting on {a.intervals} intervals")
     print(f"{'case':34s} {'warm start':>11s} {'learned':>11s} {'optimum':>11s} {'learn vs warm':>14s} "
-          f"{'gap warm':>9s} {'gap learned':>12s} {'conv':>5s} {'wall':>6s}")
-    for name, Jw, Jl, Jo, conv, w in rows:
+          f"{'gap warm':>9s} {'gap learned':>12s} {'optimum from':>16s} {'wall':>6s}")
+    for name, Jw, Jl, Jo, how, conv, w in rows:
         print(f"{name:34s} {Jw:11.5g} {Jl:11.5g} {Jo:11.5g} {100 * (Jl - Jw) / Jw:+13.2f}% "
-              f"{100 * (Jw - Jo) / Jo:8.2f}% {100 * (Jl - Jo) / Jo:11.2f}% {str(conv):>5s} {w:5.1f}s")
+              f"{100 * (Jw - Jo) / Jo:8.2f}% {100 * (Jl - Jo) / Jo:11.2f}% {how:>16s} {w:5.1f}s")
     return 0
 
 

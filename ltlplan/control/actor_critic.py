@@ -744,20 +744,22 @@ class BarrierActorCritic(ParamsMixin):
         return float(v) if np.ndim(v) == 0 else v
 
     def policy(self, t: float, x: np.ndarray) -> np.ndarray:
-        """The actor's input ``u_hat`` at ``(t, x)`` (``(n,)`` -> ``(m,)``, ``(N, n)`` -> ``(N, m)``)."""
+        """The actor's input ``u_hat`` at ``(t, x)`` (``(n,)`` -> ``(m,)``, ``(N, n)`` -> ``(N, m)``):
+        the input the simulation applies, feedforward ``u_d(z)`` included where it is used."""
         S = self._require()
         X = S.X_of(t, x)
         if X.ndim == 1:
-            return S.u_of(S.actor_v(X, self.actor_weights_))
-        return np.stack([S.u_of(S.actor_v(Xi, self.actor_weights_)) for Xi in X])
+            return S.input_at(t, S.actor_v(X, self.actor_weights_))
+        return np.stack([S.input_at(t, S.actor_v(Xi, self.actor_weights_)) for Xi in X])
 
     def critic_policy(self, t: float, x: np.ndarray) -> np.ndarray:
-        """The critic's greedy input ``u_c = -lambda tanh(G_aug^T dV/(2 gamma1 lambda))`` at ``(t, x)``."""
+        """The critic's greedy input ``u_c = -lambda tanh(G_aug^T dV/(2 gamma1 lambda))`` at ``(t, x)``
+        (with feedforward ``u_d(z) + mu_c``, the bound ``lambda - |u_d|`` on ``mu_c``)."""
         S = self._require()
         X = S.X_of(t, x)
         if X.ndim == 1:
-            return S.u_of(S.critic_v(X, self.critic_weights_))
-        return np.stack([S.u_of(S.critic_v(Xi, self.critic_weights_)) for Xi in X])
+            return S.input_at(t, S.critic_v(X, self.critic_weights_))
+        return np.stack([S.input_at(t, S.critic_v(Xi, self.critic_weights_)) for Xi in X])
 
 
 def _coord_labels(problem: TrackingProblem, k: int) -> list[str]:
@@ -870,6 +872,18 @@ class _Setup:
 
     def u_of(self, v: np.ndarray) -> np.ndarray:
         return v.copy() if self.lam is None else self.lam * np.tanh(v / self.lam)
+
+    def input_at(self, t: float, v: np.ndarray) -> np.ndarray:
+        """The applied input of the unsaturated feedback ``v`` at time ``t``, as in the
+        simulation: ``u_d(z) + lam_mu tanh(v / lam_mu)`` with feedforward (``lam_mu = lambda -
+        |u_d|``, floored at ``1e-3 lambda``), ``lambda tanh(v / lambda)`` without."""
+        if not self.feedforward:
+            return self.u_of(v)
+        ud = np.asarray(self.dyn.u_d(self.problem.reference.sample(t)), dtype=float).reshape(-1)
+        if self.lam is None:
+            return ud + v
+        lv = np.maximum(self.lam - np.abs(ud), 1e-3 * self.lam)
+        return ud + lv * np.tanh(v / lv)
 
     # -------------------------------------------------------------- weights
     def initial_weights(self, given, x0: np.ndarray, t0: float) -> tuple[np.ndarray, np.ndarray]:
