@@ -135,6 +135,11 @@ def test_feedforward_holds_a_target_that_needs_a_holding_input():
     assert max(res.max_abs_u, dep.max_abs_u) < ctrl.input_bound
     np.testing.assert_allclose(dep.u[-1], steady_input(get_model("paper"), lambda z: 0 * z, HOLD)[0],
                                atol=0.02)
+    # policy() gives the input the simulation applies: u_d(z) + mu (mu = 0 on the reference)
+    ud = steady_input(get_model("paper"), lambda z: 0 * z, HOLD)[0]
+    np.testing.assert_allclose(ctrl.policy(dep.t[-1], HOLD), ud, atol=1e-9)
+    np.testing.assert_allclose(ctrl.policy(dep.t[-1], np.stack([HOLD, HOLD]))[:, 0], [ud[0], ud[0]], atol=1e-9)
+    np.testing.assert_allclose(ctrl.policy(dep.t[-1], dep.x[-1]), dep.u[-1], atol=0.02)
 
 
 def test_paper_tracking_keeps_an_offset_on_the_same_target():
