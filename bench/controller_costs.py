@@ -21,7 +21,7 @@ over ``T = --horizon`` seconds, computed by an **independent** integration with
 policy evaluated continuously (``mu = u - u_d(z)`` and the bound ``lambda - |u_d|`` with
 feedforward, ``mu = u`` otherwise).  The gap is ``(J - J_opt) / J_opt``.
 
-Usage: ``python bench/controller_costs.py [--learn 40] [--horizon 10] [--intervals 40]
+Usage: ``python bench/controller_costs.py [--learn 40] [--horizon 10] [--intervals 40] [--open-loop]
 [--levels 2] [--critic-law extrapolation] [--cases pendulum,...]``
 """
 
