@@ -3,11 +3,14 @@
 For each case, all in the same run and from the same initial state:
 
 * ``warm start``: the controller's ``init: lqr`` weights, deployed frozen (no learning);
-* ``learned``: the same controller after ``--learn`` seconds of learning (``critic_law``
-  as given), deployed frozen;
+* ``learned``: per ``--critic-law`` (default both ``extrapolation`` and the paper's
+  ``gradient``), the same controller after ``--learn`` seconds of learning from the warm start,
+  deployed frozen as its actor (``policy``) and as the critic's greedy policy
+  (``critic_policy``);
 * ``optimum``: direct shooting, L-BFGS-B on a fixed-step RK4 model batched over the
   forward-difference perturbations (one vectorised simulation per gradient), over piecewise-
-  constant offsets ``w_j`` added to each frozen policy's unsaturated feedback,
+  constant offsets ``w_j`` added to the unsaturated feedback of the warm start and of the
+  cheapest learned policy,
   ``v = v_pol(t, x) + w_j`` on ``--intervals`` intervals (refined ``--levels - 1`` times by
   halving), from ``w = 0``.  The feedback keeps every perturbed trajectory near the closed loop,
   so this is well posed on unstable plants too (open-loop single shooting is not: ``--open-loop``
@@ -22,7 +25,7 @@ policy evaluated continuously (``mu = u - u_d(z)`` and the bound ``lambda - |u_d
 feedforward, ``mu = u`` otherwise).  The gap is ``(J - J_opt) / J_opt``.
 
 Usage: ``python bench/controller_costs.py [--learn 40] [--horizon 10] [--intervals 40] [--open-loop]
-[--levels 2] [--critic-law extrapolation] [--cases pendulum,...]``
+[--levels 2] [--critic-law extrapolation,gradient] [--cases pendulum,...]``
 """
 
 from __future__ import annotations
@@ -242,12 +245,14 @@ class Cost:
         return hist[-1][2], v, hist
 
     # ---------------------------------------------- closed loop: policy + piecewise-constant offsets
-    def feedback(self, ctrl: BarrierActorCritic):
-        """The frozen actor's unsaturated feedback ``v(t, x)`` vectorised over ``x (B, n)``
-        (quadratic critic-actor: ``v = -G_aug(X)^T P X / gamma1``), checked against ``policy``."""
+    def feedback(self, ctrl: BarrierActorCritic, which: str = "actor"):
+        """The frozen actor's (``which="critic"``: the critic's greedy) unsaturated feedback
+        ``v(t, x)`` vectorised over ``x (B, n)`` (quadratic critic-actor: ``v = -G_aug(X)^T P X /
+        gamma1``), checked against ``policy`` (``critic_policy``)."""
         S = ctrl._S
         assert isinstance(S.basis, QuadraticBasis) and S.actor_kind == "critic"
-        P = S.basis.matrix(ctrl.actor_weights_)
+        P = S.basis.matrix(ctrl.actor_weights_ if which == "actor" else ctrl.critic_weights_)
+        ref = ctrl.policy if which == "actor" else ctrl.critic_policy
         T, dyn, g1 = S.T, S.dyn, S.gamma1
 
         def v(t, x):
@@ -258,7 +263,7 @@ class Cost:
 
         x = self.x0[None, :] * 0.9
         u = self.u_of_v(0.3, v(0.3, x)[0])
-        assert np.allclose(u, ctrl.policy(0.3, x[0]), rtol=1e-9, atol=1e-12), (u, ctrl.policy(0.3, x[0]))
+        assert np.allclose(u, ref(0.3, x[0]), rtol=1e-9, atol=1e-12), (u, ref(0.3, x[0]))
         return v
 
     def u_of_v(self, t, v):
@@ -381,10 +386,11 @@ def main(argv=None) -> int:
     ap.add_argument("--horizon", type=float, default=10.0, help="T of the cost")
     ap.add_argument("--intervals", type=int, default=40, help="shooting intervals (first level)")
     ap.add_argument("--levels", type=int, default=2, help="refinements (intervals doubled each)")
-    ap.add_argument("--critic-law", default="extrapolation")
+    ap.add_argument("--critic-law", default="extrapolation,gradient", help="comma-separated laws")
     ap.add_argument("--open-loop", action="store_true", help="also open-loop shooting (slow)")
     ap.add_argument("--cases", default="", help="comma-separated substrings of case names")
     a = ap.parse_args(argv)
+    laws = [w.strip() for w in a.critic_law.split(",") if w.strip()]
     rows = []
     for name, (prob, x0, params) in CASES.items():
         if a.cases and not any(c in name for c in a.cases.split(",")):
@@ -393,31 +399,36 @@ def main(argv=None) -> int:
         warm = BarrierActorCritic(**params, init="lqr", critic_rate=0.0, actor_rate=0.0, exploration=None,
                                   sampling="continuous")
         warm.learn(prob, x0, 1.0)
-        ctrl = BarrierActorCritic(**params, init="lqr", critic_law=a.critic_law, sampling="continuous",
-                                  exploration=dict(amplitude=0.5, until=0.5 * a.learn))
-        res = ctrl.learn(prob, x0, a.learn)
-        C = Cost(prob, ctrl, x0, a.horizon)
+        C = Cost(prob, warm, x0, a.horizon)
         Jw, solw = C.of_policy(warm.policy)
-        Jl, soll = C.of_policy(ctrl.policy)
-        # the optimum: shooting over piecewise-constant offsets on each frozen policy's feedback
-        # (well posed on unstable plants), then open-loop shooting from the best policy's input
-        # where that is well posed; the best re-integrated cost of all (each a real input)
-        Jo, how = min(Jw, Jl), "policy"
-        for lab, c in (("learned", ctrl), ("warm", warm)):
-            Jc, hist = C.optimum_closed(C.feedback(c), a.intervals, levels=a.levels)
+        # learned: per law, the actor and the critic's greedy policy, both deployed frozen
+        learned = []  # (law, ctrl, J actor, J greedy, converged)
+        for law in laws:
+            ctrl = BarrierActorCritic(**params, init="lqr", critic_law=law, sampling="continuous",
+                                      exploration=dict(amplitude=0.5, until=0.5 * a.learn))
+            res = ctrl.learn(prob, x0, a.learn)
+            learned.append((law, ctrl, C.of_policy(ctrl.policy)[0], C.of_policy(ctrl.critic_policy)[0],
+                            res.converged))
+        # the optimum: shooting over piecewise-constant offsets on the warm start's and on the
+        # cheapest learned policy's feedback (well posed on unstable plants), then open-loop
+        # shooting where that is well posed; the best re-integrated cost of all (each a real input)
+        law_b, ctrl_b, which_b, Jb = min(((lw, c, wh, J) for lw, c, Ja, Jg, _ in learned
+                                          for wh, J in (("actor", Ja), ("critic", Jg))), key=lambda r: r[3])
+        Jo, how = min(Jw, Jb), "policy"
+        for lab, c, wh in ((f"{law_b} {which_b}", ctrl_b, which_b), ("warm", warm, "actor")):
+            Jc, hist = C.optimum_closed(C.feedback(c, wh), a.intervals, levels=a.levels)
             for M, Jm, Ji in hist:
-                print(f"  {name}: {lab} policy + offsets on {M} intervals: model {Jm:.6g}, re-integrated {Ji:.6g}",
+                print(f"  {name}: {lab} + offsets on {M} intervals: model {Jm:.6g}, re-integrated {Ji:.6g}",
                       flush=True)
             if Jc < Jo:
                 Jo, how = Jc, f"{lab}+offsets"
         if a.open_loop:
-            best_pol, best_sol = (ctrl.policy, soll) if Jl <= Jw else (warm.policy, solw)
-            v0 = C.inputs_of(best_pol, best_sol, a.intervals)
+            v0 = C.inputs_of(warm.policy, solw, a.intervals)
             J0 = C.of_inputs(v0)
-            if not J0 <= 1.5 * min(Jw, Jl):
+            if not J0 <= 1.5 * Jw:
                 # the policy's input replayed open loop already misses by far: open-loop shooting
                 # is ill-posed here (an unstable plant over a long horizon)
-                print(f"  {name}: open-loop replay costs {J0:.4g} (1e30: blew up) against {min(Jw, Jl):.6g} "
+                print(f"  {name}: open-loop replay costs {J0:.4g} (1e30: blew up) against {Jw:.6g} "
                       f"closed loop: open-loop shooting skipped (ill-posed)", flush=True)
             else:
                 Jol, _, hist = C.optimum(v0, levels=a.levels)
@@ -426,14 +437,18 @@ def main(argv=None) -> int:
                           flush=True)
                 if Jol < Jo:
                     Jo, how = Jol, "open loop"
-        rows.append((name, Jw, Jl, Jo, how, res.converged, time.perf_counter() - t0))
-    print(f"critic_law = {a.critic_law}, learning {a.learn:g} s, cost over T = {a.horizon:g} s, "
-          f"shooting on {a.intervals} intervals")
-    print(f"{'case':34s} {'warm start':>11s} {'learned':>11s} {'optimum':>11s} {'learn vs warm':>14s} "
-          f"{'gap warm':>9s} {'gap learned':>12s} {'optimum from':>16s} {'wall':>6s}")
-    for name, Jw, Jl, Jo, how, conv, w in rows:
-        print(f"{name:34s} {Jw:11.5g} {Jl:11.5g} {Jo:11.5g} {100 * (Jl - Jw) / Jw:+13.2f}% "
-              f"{100 * (Jw - Jo) / Jo:8.2f}% {100 * (Jl - Jo) / Jo:11.2f}% {how:>16s} {w:5.1f}s")
+        rows.append((name, Jw, learned, Jo, how, time.perf_counter() - t0))
+    print(f"learning {a.learn:g} s from init lqr, cost over T = {a.horizon:g} s, shooting on {a.intervals} "
+          f"intervals refined {a.levels - 1} times; 'actor' = the deployed actor, 'greedy' = the critic's "
+          f"greedy policy")
+    print(f"{'case':32s} {'law':13s} {'warm':>9s} {'actor':>9s} {'greedy':>9s} {'optimum':>9s} "
+          f"{'actor/warm':>10s} {'greedy/warm':>11s} {'gap warm':>8s} {'gap actor':>9s} {'gap greedy':>10s} "
+          f"{'optimum from':>24s} {'wall':>6s}")
+    for name, Jw, learned, Jo, how, w in rows:
+        for law, _, Ja, Jg, _ in learned:
+            print(f"{name[:32]:32s} {law:13s} {Jw:9.5g} {Ja:9.5g} {Jg:9.5g} {Jo:9.5g} "
+                  f"{100 * (Ja - Jw) / Jw:+9.2f}% {100 * (Jg - Jw) / Jw:+10.2f}% {100 * (Jw - Jo) / Jo:7.2f}% "
+                  f"{100 * (Ja - Jo) / Jo:8.2f}% {100 * (Jg - Jo) / Jo:9.2f}% {how:>24s} {w:5.1f}s")
     return 0
 
 
