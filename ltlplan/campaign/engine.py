@@ -6,7 +6,8 @@
 * Each run is a pure function (:func:`ltlplan.campaign.task.run_row`: mission text + settings +
   seed -> a row); a Dask task runs several (:func:`~ltlplan.campaign.task.run_rows`), about
   half a second of work, sized from the run time measured so far and smaller towards the end
-  so that every worker stays busy (:class:`_Chunks`).  Each task has a deterministic key; the
+  so that every worker stays busy (:class:`_Chunks`).  Each task has a key of its own (fixed
+  for the sweep, new for a --resume: nothing of an interrupted sweep can be reused); the
   mission text is scattered to the workers once.  At most ``window`` tasks are in flight
   (``distributed.as_completed`` refilled as each one finishes), so a campaign of 100,000 runs
   never floods the scheduler or the client's memory.
@@ -32,6 +33,7 @@ import json
 import math
 import os
 import time
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
@@ -408,10 +410,14 @@ def _run_all(campaign: Campaign, client, todo: Iterator[RunSpec], n_todo: int, w
     threads = _threads(client)
     # tasks in flight: each worker thread runs one and has the next one waiting
     window = int(window or max(4, 2 * threads))
-    text = client.scatter(campaign.mission_text, broadcast=True, hash=True)
+    # Keys are this sweep's own: a sweep that was interrupted cancels its scattered text and its
+    # tasks in flight, and a --resume on the same client right after would otherwise reuse those
+    # keys while the scheduler is still forgetting them ("cancelled: lost dependencies").  Within
+    # the sweep a task's key stays fixed (a task Dask reruns after a worker died keeps it).
+    text = client.scatter(campaign.mission_text, broadcast=True, hash=False)
     name, mpath = campaign.mission_path.stem, str(campaign.mission_path)
     fixed = dict(campaign.fixed)
-    prefix = f"ltlplan-runs-{campaign.digest}"
+    prefix = f"ltlplan-runs-{campaign.digest}-{uuid.uuid4().hex[:8]}"
     chunks = _Chunks(todo, n_todo, threads)
     inflight: dict[Any, tuple[Any, list[RunSpec]]] = {}  # key -> (future, its runs)
     # results are gathered in the background as tasks finish (not one blocking round trip each)
@@ -423,7 +429,7 @@ def _run_all(campaign: Campaign, client, todo: Iterator[RunSpec], n_todo: int, w
             if not runs:
                 return
             ids = [r.run_id for r in runs]
-            # a deterministic key per set of runs (a task Dask reruns after a worker died keeps it)
+            # one key per set of runs in this sweep
             key = f"{prefix}-{ids[0]}-{len(ids)}-{hashlib.sha1(repr(ids).encode()).hexdigest()[:8]}"
             f = client.submit(run_rows, text, name, mpath, [(r.run_id, r.values, r.seed) for r in runs],
                               fixed, key=key)

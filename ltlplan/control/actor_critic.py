@@ -879,7 +879,9 @@ class _Setup:
         |u_d|``, floored at ``1e-3 lambda``), ``lambda tanh(v / lambda)`` without."""
         if not self.feedforward:
             return self.u_of(v)
-        ud = np.asarray(self.dyn.u_d(self.problem.reference.sample(t)), dtype=float).reshape(-1)
+        dyn = self.dyn
+        assert isinstance(dyn, FeedforwardDynamics)  # built so whenever self.feedforward
+        ud = np.asarray(dyn.u_d(self.problem.reference.sample(t)), dtype=np.float64).reshape(-1)
         if self.lam is None:
             return ud + v
         lv = np.maximum(self.lam - np.abs(ud), 1e-3 * self.lam)
