@@ -143,49 +143,9 @@ class Cost:
     def batch_costs(self, V: np.ndarray, sub: int = 8) -> np.ndarray:
         """Costs of a batch of piecewise-constant unsaturated inputs ``V (B, M, m)`` by a
         fixed-step RK4 (``sub`` steps per interval), vectorised over the batch: the optimiser's
-        model (fast, approximate); the reported optimum is re-integrated by :meth:`of_inputs`."""
-        B, M, m = V.shape
-        dt = self.T / M
-        h = dt / sub
-        f, g = self.sys.f, self.sys.g
-        lam, g1, gamma = self.lam, self.g1, self.gamma
-        x = np.repeat(self.x0[None, :], B, axis=0)
-        J = np.zeros(B)
-        zs_cache: dict = {}
-
-        def zinfo(t):
-            if t not in zs_cache:
-                z = self.prob.reference.sample(t)
-                zs_cache[t] = (self.tr.to_s(z, check=False), self.ud(z))
-            return zs_cache[t]
-
-        def deriv(t, x, v):
-            zs, ud = zinfo(t)
-            if lam is None:
-                mu = v
-                R = g1 * np.sum(v * v, axis=1)
-            else:
-                lv = np.maximum(lam - np.abs(ud), 1e-3 * lam) if self.ff else np.full(m, lam)
-                a = v / lv
-                mu = lv * np.tanh(a)
-                R = 2.0 * g1 * np.sum(lv * lv * (a * np.tanh(a) - (np.logaddexp(a, -a) - math.log(2.0))), axis=1)
-            u = ud + mu
-            xd = f(x) + np.einsum("bij,bj->bi", g(x), u)
-            e = self.tr.to_s(x, check=False) - zs
-            return xd, math.exp(-gamma * t) * (np.einsum("bi,ij,bj->b", e, self.Q, e) + R)
-
-        with np.errstate(all="ignore"):
-            for j in range(M):
-                v = V[:, j, :]
-                for i in range(sub):
-                    t = (j * sub + i) * h
-                    k1, c1 = deriv(t, x, v)
-                    k2, c2 = deriv(t + h / 2, x + h / 2 * k1, v)
-                    k3, c3 = deriv(t + h / 2, x + h / 2 * k2, v)
-                    k4, c4 = deriv(t + h, x + h * k3, v)
-                    x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-                    J = J + h / 6 * (c1 + 2 * c2 + 2 * c3 + c4)
-        return np.where(np.isfinite(J), J, 1e30)
+        model (fast, approximate); the reported optimum is re-integrated by :meth:`of_inputs`.
+        The open-loop case of :meth:`batch_closed` (no feedback)."""
+        return self.batch_closed(lambda t, x: 0.0, V, sub)
 
     def optimum(self, v0: np.ndarray, levels: int = 2, maxiter: int = 100) -> tuple[float, np.ndarray, list]:
         """Direct shooting: L-BFGS-B on the RK4 model with a batched forward-difference gradient,
