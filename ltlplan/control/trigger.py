@@ -88,14 +88,21 @@ def _jacobian_norms(v_batch: Callable[[np.ndarray], np.ndarray], P: np.ndarray) 
     idx = np.arange(d)
     E[:, idx, idx] = h
     pts = np.concatenate([(P[:, None, :] + E).reshape(-1, d), (P[:, None, :] - E).reshape(-1, d)])
-    V = np.asarray(v_batch(pts), dtype=float)
-    m = V.shape[-1]
-    Vp = V[:N * d].reshape(N, d, m)
-    Vm = V[N * d:].reshape(N, d, m)
-    J = ((Vp - Vm) / (2.0 * h[:, :, None])).transpose(0, 2, 1)  # (N, m, d)
+    # points of the ball beyond a face overflow the barrier map: their norms come out non-finite
+    # and local_lipschitz drops them (no RuntimeWarning for what is handled)
+    with np.errstate(over="ignore", invalid="ignore"):
+        V = np.asarray(v_batch(pts), dtype=float)
+        m = V.shape[-1]
+        Vp = V[:N * d].reshape(N, d, m)
+        Vm = V[N * d:].reshape(N, d, m)
+        J = ((Vp - Vm) / (2.0 * h[:, :, None])).transpose(0, 2, 1)  # (N, m, d)
     if m == 1:
         return np.linalg.norm(J[:, 0, :], axis=1)
-    return np.linalg.svd(J, compute_uv=False)[:, 0]
+    out = np.full(N, np.nan)  # non-finite Jacobians (points beyond a face) stay NaN, as for m = 1
+    ok = np.all(np.isfinite(J), axis=(1, 2))
+    if ok.any():
+        out[ok] = np.linalg.svd(J[ok], compute_uv=False)[:, 0]
+    return out
 
 
 def local_lipschitz(v_batch: Callable[[np.ndarray], np.ndarray], X_hat: np.ndarray, radius: float,

@@ -464,3 +464,23 @@ def test_practical_floor_stops_sampling_inside_a_fraction_of_the_tolerance():
     assert runs["bare"].n_events > r.n_events + 3
     with pytest.raises(Exception, match="tolerance must be None or a finite number > 0"):
         TrackingProblem(get_model("paper"), Reference.constant(z2), box, tolerance=-1.0)
+
+
+
+@pytest.mark.parametrize("m", [1, 2])
+def test_lipschitz_ball_crossing_a_face_uses_the_finite_points_quietly(m):
+    # main: a ball reaching beyond a face (where the barrier map overflows) printed numpy
+    # RuntimeWarnings, and with two inputs the SVD of the non-finite Jacobians raised LinAlgError
+    import warnings
+
+    from ltlplan.control.trigger import local_lipschitz
+
+    K = np.array([[3.0, 4.0], [0.0, 1.0]])[:m]
+
+    def v(P):  # linear up to x1 = 0.5, overflowing (as the barrier map does) beyond
+        return (-P @ K.T) * np.where(P[:, :1] > 0.5, np.exp(1e4 * P[:, :1]), 1.0)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        L = local_lipschitz(v, np.zeros(2), 1.0, safety=1.0)
+    assert L == pytest.approx(np.linalg.norm(K, 2), rel=1e-6)
