@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["refine", "quotient", "canonical_diagram", "natural_key"]
+__all__ = ["refine", "quotient", "canonical_diagram", "natural_key", "intern_node"]
 
 
 def natural_key(name: str) -> tuple:
@@ -50,6 +50,29 @@ def refine(nodes, roots, block: list[int]) -> list[int]:
         block = new_block
 
 
+def intern_node(level: int, lo: int, hi: int, unique: dict[tuple[int, int, int], int],
+                nodes: list[tuple[int, int, int]]) -> int:
+    """The reduced, hash-consed node ``(level, lo, hi)`` of a diagram kept as the list
+    ``nodes`` with its table ``unique``: ``lo`` itself when both children are equal.
+
+    Examples
+    --------
+    >>> unique, nodes = {}, []
+    >>> intern_node(0, ~0, ~1, unique, nodes), intern_node(0, ~0, ~1, unique, nodes)
+    (0, 0)
+    >>> intern_node(1, 0, 0, unique, nodes), nodes
+    (0, [(0, -1, -2)])
+    """
+    if lo == hi:
+        return lo
+    key = (level, lo, hi)
+    found = unique.get(key)
+    if found is None:
+        found = unique[key] = len(nodes)
+        nodes.append(key)
+    return found
+
+
 def _by_blocks(nodes, block: list[int], out: list[tuple[int, int, int]]):
     """``sig(r)``: the diagram ``r`` with each leaf state ``q`` replaced by the leaf
     ``~block[q]``, reduced and hash-consed into ``out`` (nodes ``(level, lo, hi)``), so
@@ -65,16 +88,7 @@ def _by_blocks(nodes, block: list[int], out: list[tuple[int, int, int]]):
         if hit is not None:
             return hit
         level, lo, hi = nodes[r]
-        a, c = sig(lo), sig(hi)
-        if a == c:
-            res = a
-        else:
-            key = (level, a, c)
-            found = uniq.get(key)
-            if found is None:
-                found = uniq[key] = len(out)
-                out.append(key)
-            res = found
+        res = intern_node(level, sig(lo), sig(hi), uniq, out)
         memo[r] = res
         return res
 

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable, Iterator, Sequence
 
 from ..logic.syntax import FALSE, TRUE, Atom, Formula, Not, and_, or_
-from ._minimize import canonical_diagram
+from ._minimize import canonical_diagram, intern_node
 from .bdd import BDD
 
 __all__ = ["Automaton"]
@@ -934,16 +934,7 @@ def _diagram_from_guards(b: BDD, tables: list[dict[int, int]]):
         level = min(b.level[g] for _, g in live)
         lo = build(tuple((t, b.cofactors(g, level)[0]) for t, g in live))
         hi = build(tuple((t, b.cofactors(g, level)[1]) for t, g in live))
-        if lo == hi:
-            r = lo
-        else:
-            key = (level, lo, hi)
-            found = unique.get(key)
-            if found is None:
-                r = unique[key] = len(nodes)
-                nodes.append(key)
-            else:
-                r = found
+        r = intern_node(level, lo, hi, unique, nodes)
         memo[live] = r
         return r
 
