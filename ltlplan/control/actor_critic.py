@@ -40,7 +40,7 @@ Conventions are those of ``controller-math.md`` (sections 2-5).  In short:
   the actor's unsaturated policy ``v`` over a ball around ``X_hat`` measured at each event
   (``lipschitz="auto"``), or when ``X`` leaves that ball; never earlier than ``min_dwell``
   after the previous event (events delayed by the dwell are counted and reported in ``notes``).
-  ``trigger="model"`` (and ``"auto"`` for a learned policy) instead fires when the held actor's
+  ``trigger="model"`` (and ``"auto"`` from an admissible start) instead fires when the held actor's
   value stops decreasing by ``model_decrease * (e_s^T Q e_s + R(u_hat))`` under the held input;
   ``dynamic_theta`` filters either rule's slack (Girard's dynamic triggering); with a
   tolerance, ``practical_fraction`` sets a dead zone near the reference.
@@ -392,9 +392,10 @@ class BarrierActorCritic(ParamsMixin):
         continuous policy decreases ``V_a`` there, the relative certificate is used instead
         (the held input keeps ``sigma`` of the continuous policy's decrease,
         ``Vdot_a - gamma V_a <= sigma (Vdot_a - gamma V_a)|_{u(X)} < 0``), and where that fails
-        too, the Lipschitz rule alone until the next event.  ``"auto"`` (default): the Lipschitz rule while learning (the held
-        value is not yet a Lyapunov function, exploration perturbs the input), the model rule
-        for a learned policy (``run``).
+        too, the Lipschitz rule alone until the next event.  ``"auto"`` (default): the model rule wherever the held actor
+        starts admissible (its value is a Lyapunov function): a learned policy (``run``) and
+        learning from the LQR warm start (or weights handed on from it); the Lipschitz rule
+        while learning from random or zero weights.
     model_decrease : float
         ``sigma`` in ``(0, 1)`` of the model rule: the share of the ideal decrease
         ``e_s^T Q e_s + R(u_hat)`` the held input must keep.
@@ -567,7 +568,7 @@ class BarrierActorCritic(ParamsMixin):
                  known_weights: Any = None,
                  trigger: str = "auto", dynamic_theta: float | None = None,
                  dynamic_rate: float = 1.0, practical_fraction: float = 0.25,
-                 model_decrease: float = 0.9, hold: str = "reference",
+                 model_decrease: float = 0.99, hold: str = "reference",
                  warm_start_at: str = "auto") -> None:
         self.Q = Q
         self.input_bound = input_bound
@@ -1519,9 +1520,11 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             L_prev = L
         return L, rho * rho, t_H
 
-    # "auto": the Lipschitz rule while learning (the held value is not yet a Lyapunov function
-    # there), the model rule for a learned policy (README "How the trigger is derived")
-    model = ctrl.trigger == "model" or (ctrl.trigger == "auto" and not learning)
+    # "auto": the model rule wherever the held actor's value is a Lyapunov function: a learned
+    # policy (run), and learning from an admissible start (the LQR warm start, or weights handed
+    # on along a chain of stages from it: policy iteration keeps the actor stabilising); the
+    # Lipschitz rule while learning from random or zero weights (README "How the trigger is derived")
+    model = ctrl.trigger == "model" or (ctrl.trigger == "auto" and (not learning or S.admissible_start))
     sig2 = float(ctrl.model_decrease)
     dyn_on = sampling == "event" and ctrl.dynamic_theta is not None and lam is not None
     dyn_theta = float(ctrl.dynamic_theta) if dyn_on and ctrl.dynamic_theta is not None else math.inf

@@ -337,7 +337,9 @@ def test_residual_safeguard_keeps_value_iteration_bounded_from_every_start():
     and random at 41 s)."""
     finals = []
     for init in ("lqr", "zero"):
-        _, res = _saturating_hold(60.0, init=init, extrapolation={"vi_rate": 1.0, "vi_margin": 0.1})
+        # one sampling rule for both starts ("auto" takes the model rule from the LQR start only)
+        _, res = _saturating_hold(60.0, init=init, extrapolation={"vi_rate": 1.0, "vi_margin": 0.1},
+                                  trigger="lipschitz")
         assert res.stop_reason == "duration"
         assert res.bellman_rms_relative[-1] < 0.15
         assert any("residual safeguard blended in at" in n for n in res.notes)

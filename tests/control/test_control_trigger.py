@@ -172,7 +172,10 @@ _SLOPE_CASES = [(p, i, "reference") for p in PLANTS for i in ("lqr", "random")]
 @pytest.mark.parametrize("plant,init,hold", _SLOPE_CASES + [("van-der-pol", "lqr", "state")])
 def test_realised_policy_slope_never_exceeds_L(plant, init, hold):
     prob, x0, kw = PLANTS[plant]()
-    ctrl = BarrierActorCritic(init=init, seed=2, exploration=dict(amplitude=1.0, until=6.0), hold=hold, **kw)
+    # the static rule while learning: "auto" learns with the model rule from the LQR warm start,
+    # whose intervals do not rest on L (tested below)
+    ctrl = BarrierActorCritic(init=init, seed=2, exploration=dict(amplitude=1.0, until=6.0), hold=hold,
+                              trigger="lipschitz", **kw)
     res = ctrl.learn(prob, x0, 12.0 if init == "lqr" else 5.0)
     # random weights may destabilise the plant before the critic has learned: then the run ends
     # as a reported safety violation, and the bound must still have held up to there
@@ -184,7 +187,6 @@ def test_realised_policy_slope_never_exceeds_L(plant, init, hold):
     assert r.max() <= 1.0, f"realised slope {r.max():.3f} L"
     if res.stop_reason != "duration":
         return
-    ctrl.trigger = "lipschitz"   # deployed, "auto" uses the model rule (no L; tested below)
     run = ctrl.run(prob, res.x_final, 6.0, t0=res.t_final)
     r2 = _realised_slopes(ctrl, prob, run)
     assert r2.size > 10 and r2.max() <= 1.0

@@ -39,8 +39,8 @@ def two_input() -> ControlAffine:
     return ControlAffine(f, g, ["x1", "x2"], ["u1", "u2"], name="2-input")
 
 
-def pendulum() -> ControlAffine:
-    return ControlAffine(lambda x: np.stack([x[..., 1], -np.sin(x[..., 0]) - 0.1 * x[..., 1]], axis=-1),
+def pendulum(damping: float = 0.1) -> ControlAffine:
+    return ControlAffine(lambda x: np.stack([x[..., 1], -np.sin(x[..., 0]) - damping * x[..., 1]], axis=-1),
                          lambda x: np.broadcast_to(np.array([[0.0], [1.0]]), x.shape[:-1] + (2, 1)).copy(),
                          ["th", "om"], ["u"], name="damped pendulum")
 
@@ -108,11 +108,13 @@ def test_a_certified_but_costlier_learned_actor_is_not_deployed():
 
 
 def test_a_cheaper_learned_actor_is_still_deployed():
-    """Where learning helps it still does: the damped pendulum held at theta = 2.5 with the
-    paper's tracking (measured -10.8 % against the warm start)."""
-    prob = TrackingProblem(pendulum(), Reference.constant([2.5, 0.0]), Polytope.box([-1, -3], [4, 3]))
+    """Where learning helps it still does: the pendulum (damping 0.2) held at theta = 2 with the LQR
+    linearised at the box centre (issue 9's case in bench/controller_costs.py: far from the
+    linearisation point).  Measured: deployed learned, -7.7 % against the warm start (seeds 2 and
+    3: -4.5 % and -7.3 %; seed 1: the performance check keeps the backup)."""
+    prob = TrackingProblem(pendulum(0.2), Reference.constant([2.0, 0.0]), Polytope.box([-4, -4], [4, 4]))
     x0 = np.array([0.5, 0.0])
-    kw = dict(Q=10.0, input_bound=2.0, tracking="paper")
+    kw = dict(Q=10.0, warm_start_at="centre")
     warm = BarrierActorCritic(**kw, init="lqr", critic_rate=0.0, actor_rate=0.0, exploration=None,
                               sampling="continuous")
     warm.learn(prob, x0, 1.0)
