@@ -28,6 +28,7 @@ _LAZY = {
     "BarrierTransform": "ltlplan.control.barrier",
     "BarrierActorCritic": "ltlplan.control.actor_critic",
     "Exploration": "ltlplan.control.actor_critic",
+    "PredictedHold": "ltlplan.control.actor_critic",
     "QuadraticBasis": "ltlplan.control.basis",
     "Basis": "ltlplan.control.basis",
     "BarrierLQR": "ltlplan.control.baselines",

@@ -82,6 +82,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
+import scipy.integrate
 import scipy.linalg
 
 from ..errors import ControllerDivergedError, ControllerError
@@ -94,7 +95,7 @@ from .feedforward import TRACKING_MODES, FeedforwardDynamics, check_reference
 from .integrate import DormandPrince
 from .trigger import ball_radius, local_lipschitz, trigger_threshold, tube_lipschitz
 
-__all__ = ["BarrierActorCritic", "Exploration", "saturation_cost", "lqr_warm_start"]
+__all__ = ["BarrierActorCritic", "Exploration", "PredictedHold", "saturation_cost", "lqr_warm_start"]
 
 _SAMPLING = ("event", "continuous", "periodic")
 _INITS = ("lqr", "random", "zero")
@@ -102,6 +103,64 @@ _BACKUPS = ("auto", "lqr", "none")
 _TRIGGERS = ("auto", "lipschitz", "model")
 _HOLDS = ("reference", "state")
 _WARM_AT = ("auto", "reference", "centre")
+#: the practical dead zone is entered at this fraction of its radius and left at its boundary
+#: (hysteresis): from the entry the zero-error input needs a positive time to leave the zone, at
+#: least ``ln(1 / ZONE_ENTRY) / L`` with ``L`` a Lipschitz constant of the error dynamics under
+#: it (Gronwall), so it does not chatter at the dwell where the open loop is unstable
+_ZONE_ENTRY = 0.5
+
+
+# ---------------------------------------------------------------------- the model-based hold
+@dataclass(frozen=True)
+class PredictedHold:
+    """The set a deployed run must keep the state in, for the model-based hold of
+    :meth:`BarrierActorCritic.run` (``predict=``): a mission's hold phase after acceptance.
+
+    At a sample the controller integrates its plant model in closed loop with the deployed
+    policy over ``horizon`` seconds (or to the end of the run) and computes the prediction's
+    margin ``m(x~(t))`` to the set: ``min(tolerance - ||x~_S - z_S||, safe-set margin, region
+    margin)``.  If ``m > 0`` along the whole prediction, the input between samples is the policy
+    evaluated at the prediction (the model-based control input generator of Lunze & Lehmann,
+    Automatica 46(1), 2010), and the next sample is taken when the measured state's distance
+    to the prediction reaches ``m(x~(t)) / 2`` (so the measured margin stays ``> m(x~(t)) / 2
+    > 0``: every margin is 1-Lipschitz in ``x``) or at the horizon.  Otherwise the sample uses
+    the run's trigger as usual.
+
+    Parameters
+    ----------
+    tolerance : float or None
+        ``||x_S - z_S|| < tolerance`` (a tracking goal's ``eps``); None: no such condition.
+    states : tuple of int or None
+        The state indices ``S`` of the tolerance (None: all states).
+    region : Polytope or None
+        ``x`` strictly inside this polytope (a region goal); None: no such condition.
+    horizon : float
+        Longest prediction (seconds); a longer run samples again at its end.
+
+    Examples
+    --------
+    >>> PredictedHold(tolerance=0.2, states=(0, 1)).horizon
+    10.0
+    """
+
+    tolerance: float | None = None
+    states: tuple[int, ...] | None = None
+    region: Any = None
+    horizon: float = 10.0
+
+    def check(self, n: int) -> None:
+        """Raise ControllerError on a bad value (``n``: the plant's state dimension)."""
+        tol = self.tolerance
+        if tol is not None and not (_is_real(tol) and math.isfinite(tol) and tol > 0):
+            raise ControllerError(f"PredictedHold.tolerance must be None or a finite number > 0, got {tol!r}")
+        if self.states is not None and not all(isinstance(i, numbers.Integral) and 0 <= int(i) < n
+                                               for i in self.states):
+            raise ControllerError(f"PredictedHold.states must be state indices in [0, {n}), got {self.states!r}")
+        if self.region is not None and getattr(self.region, "n", None) != n:
+            raise ControllerError(f"PredictedHold.region must be a Polytope in {n} states, got {self.region!r}")
+        h = self.horizon
+        if not (_is_real(h) and h > 0):
+            raise ControllerError(f"PredictedHold.horizon must be a number > 0, got {h!r}")
 
 
 # ---------------------------------------------------------------------- exploration
@@ -820,18 +879,29 @@ class BarrierActorCritic(ParamsMixin):
         return res
 
     def run(self, problem: TrackingProblem, x0: np.ndarray, duration: float, t0: float = 0.0, *,
-            monitor: Monitor | None = None, sampling: str | None = None) -> LearningResult:
+            monitor: Monitor | None = None, sampling: str | None = None,
+            predict: PredictedHold | None = None) -> LearningResult:
         """Deploy the learned policy (no learning, no exploration) with the configured sampling
-        (or ``sampling`` to override it, e.g. ``"continuous"`` for comparison)."""
+        (or ``sampling`` to override it, e.g. ``"continuous"`` for comparison).
+
+        ``predict`` (event sampling only): the model-based hold of :class:`PredictedHold`
+        (a mission's hold phase): where the model certifies that the policy applied to its
+        prediction keeps the state in that set, the input between samples is generated from
+        the prediction and a sample is taken only when the measured state leaves a tube around it
+        (events with rule ``"predict"``)."""
         if not hasattr(self, "critic_weights_"):
             raise ControllerError("run() needs learned weights: call learn() first")
+        if predict is not None:
+            if not isinstance(predict, PredictedHold):
+                raise ControllerError(f"predict must be a PredictedHold or None, got {type(predict).__name__}")
+            predict.check(problem.system.n)
         S = self._setup(problem, sampling)
         x0 = np.asarray(x0, dtype=float)
         problem.validate(x0, t0, duration)
         S.check_feedforward(float(t0), float(duration))
         th_c, th_u = S.initial_weights((self.critic_weights_, self.actor_weights_), x0, t0)
         res = _simulate(S, x0, float(t0), float(duration), th_c, th_u, learning=False,
-                        explore=None, explore_off=None, monitor=monitor)
+                        explore=None, explore_off=None, monitor=monitor, predict=predict)
         self._store(S, res)
         return res
 
@@ -1143,7 +1213,7 @@ def _dense_x(stepper: DormandPrince, T, i_s: slice, t_prev: float, t: float):
 
 def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.ndarray,
               th_u0: np.ndarray, *, learning: bool, explore, explore_off: float | None,
-              monitor: Monitor | None) -> LearningResult:
+              monitor: Monitor | None, predict: PredictedHold | None = None) -> LearningResult:
     monitor = event_aware(monitor)  # called as monitor(t, x, event)
     ctrl = S.ctrl
     T, dyn = S.T, S.dyn
@@ -1204,7 +1274,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             "v_app": zero_m, "sigma": 1.0, "guard": False, "L": None, "rho2": math.inf,
             "ud": zero_m, "lam": lam, "u_c": zero_m, "R_c": 0.0, "qf": 0.0, "model": False,
             "ball": False, "t_a": t0, "e": np.zeros(k), "Pa": None, "Pc": None, "tH": math.inf,
-            "follow": False, "rel": False}
+            "follow": False, "rel": False, "pred": None, "tP": math.inf}
     # hold "reference" (Lunze & Lehmann 2010): only the sampled error e_k is held; the policy is
     # evaluated at X~(t) = [e_k; z_s(t)], the reference generated by the exosystem model
     hold_ref = (not continuous) and ctrl.hold == "reference"
@@ -1229,6 +1299,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     ev_guard: list = []
     ev_rule: list = []
     ev_e: list = []
+    ev_pm: list = []
     n_guard = [0]
     aux = {"u": zero_m, "u_hat": zero_m, "ec": 0.0}
 
@@ -1386,9 +1457,11 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                        else S.actor_features(X, Ga) @ th_l)
                 u_c = applied(v_c, ud, lv)
                 R_c = Rcost(v_c, lv)
+        elif held["pred"] is not None:
+            v_hat, u_hat, R_hat, u_c, R_c, ud, lv = pred_live(t)
         else:
             v_hat, u_hat, R_hat, u_c, R_c, ud, lv = held_live(X, z)
-        if continuous or held["follow"]:
+        if continuous or held["follow"] or held["pred"] is not None:
             v_base = v_hat
         else:
             v_base = held["v_app"]
@@ -1565,6 +1638,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         with ``Vdot`` the derivative of the held value under the held input (``om`` = omega at X).
         ``R``: ``R(u_hat)`` of the held input now (live with ``hold="reference"``); the gap is
         ``e_k - e`` there, ``X_hat - X`` with the zero-order hold."""
+        if held["pred"] is not None:
+            return 0.0      # the model-based hold has its own trigger (trig)
         if held["ball"]:
             return sig2 * (held["qf"] - eQe_of(e))
         R = held["R"] if R is None else R
@@ -1610,7 +1685,86 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     def held_R(X, y):
         return held_live(X, y[i_z])[2] if hold_ref else held["R"]
 
+    # ---- the model-based hold (PredictedHold; Lunze & Lehmann, Automatica 46(1), 2010)
+    pred_on = predict is not None and sampling == "event" and not learning
+    P_hold = S.problem.safe_set
+    pred_tol = None if predict is None or predict.tolerance is None else float(predict.tolerance)
+    pred_idx = (np.arange(n) if predict is None or predict.states is None
+                else np.asarray(predict.states, dtype=int))
+    pred_reg = None if predict is None else predict.region
+    pred_grid = 0.01                 # the certificate's check points along the prediction (s)
+
+    def hold_margin(xs, zs):
+        """The margin (N,) of the states ``xs`` (N, n) to the hold's set, reference ``zs``:
+        ``min(tolerance - ||x_S - z_S||, safe-set margin, region margin)``; 1-Lipschitz in x."""
+        out = np.full(xs.shape[0], math.inf)
+        if pred_tol is not None:
+            out = np.minimum(out, pred_tol - np.linalg.norm(xs[:, pred_idx] - zs[:, pred_idx], axis=1))
+        if P_hold is not None:
+            out = np.minimum(out, np.asarray(P_hold.margin(xs), dtype=float).reshape(-1))
+        if pred_reg is not None:
+            out = np.minimum(out, np.asarray(pred_reg.margin(xs), dtype=float).reshape(-1))
+        return out
+
+    def predict_from(t, y):
+        """(dense solution, end time, smallest margin) of the model's closed loop under the
+        applied policy from the sample ``y``, or None where the prediction leaves the hold's set
+        (or comes within 1 of the safeguard's band in s) before its end."""
+        H = min(t_end - t, float(predict.horizon)) if predict is not None else 0.0
+        if not H > 10.0 * float(ctrl.min_dwell):
+            return None
+        th_a, Pa = held["th_app"], held["Pa"]
+
+        def prhs(tt, w):
+            s_, z_ = w[:k], w[k:]
+            F, G, _, _, X, hz = plant_terms(s_, z_)
+            ud = ud_of(z_) if ff else zero_m
+            return np.concatenate((F + G @ applied(v_tilde(X, th_a, Pa), ud, lam_of(ud)), hz))
+        w0 = np.concatenate((y[i_s], y[i_z]))
+        try:
+            sol = scipy.integrate.solve_ivp(prhs, (t, t + H), w0, method="DOP853", rtol=1e-9,
+                                            atol=1e-11, dense_output=True)
+        except (FloatingPointError, ValueError, OverflowError):
+            return None
+        if not sol.success:
+            return None
+        tg = np.union1d(sol.t, np.linspace(t, t + H, int(math.ceil(H / pred_grid)) + 1))
+        W = sol.sol(tg).T
+        if not np.all(np.isfinite(W)):
+            return None
+        if guard_on and float(np.max(np.abs(W[:, :kb]))) >= s_release:
+            return None
+        m_ = hold_margin(T.to_x(W[:, :k]), W[:, k:])
+        if not (np.all(np.isfinite(m_)) and float(m_.min()) > 0.0):
+            return None
+        return sol, t + H, float(m_.min())
+
+    def pred_live(t):
+        """``(v, u, R, u_c, R_c, ud, lam_mu)`` of the policy at the model's prediction at ``t``."""
+        w = held["pred"].sol(min(t, held["tP"]))
+        Xt, _ = X_at(w)
+        z_ = w[k:]
+        ud = ud_of(z_) if ff else zero_m
+        lv = lam_of(ud)
+        v = v_tilde(Xt, held["th_app"], held["Pa"])
+        u, R = applied(v, ud, lv), Rcost(v, lv)
+        if held["th_app"] is held["th_u"]:
+            return v, u, R, u, R, ud, lv
+        v_c = v_tilde(Xt, held["th_u"], held["Pc"])
+        return v, u, R, applied(v_c, ud, lv), Rcost(v_c, lv), ud, lv
+
+    def pred_gap(t, y):
+        """``||x - x~(t)|| - m(x~(t)) / 2``: the measured state's distance to the prediction
+        minus half the prediction's margin (``< 0``: the measured margin is ``> m / 2``)."""
+        w = held["pred"].sol(min(t, held["tP"]))
+        xt = T.to_x(w[:k])
+        d = T.to_x(y[i_s]) - xt
+        return float(np.sqrt(d @ d)) - 0.5 * float(hold_margin(xt[None, :], y[i_z][None, :])[0])
+
     def trig(t, y):
+        if held["pred"] is not None:
+            g_ = max(pred_gap(t, y), t - held["tP"])
+            return max(g_, sbar_max(y) - s_guard) if guard_on else g_
         X, e = X_at(y)
         d = held["X"] - X
         dd = float(d @ d)
@@ -1678,16 +1832,25 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         th_a = held["th_app"] = th_b if held["mode"] == "backup" else th_u
         if not continuous:
             held["ball"] = False
-            if sampling == "event":
-                held["qf"] = practical_floor(y)
-                held["ball"] = eQe_of(X[:k]) < held["qf"]
-            # inside the practical ellipsoid the zero-error input is held (a dead zone on e_s)
-            Xv = np.concatenate((np.zeros(k), X[k:])) if held["ball"] else X
-            held["e"] = Xv[:k].copy()
+            held["pred"] = None
             if quad_actor:   # v = -G^T (P X~)_{1..k} / gamma1 (the reference hold, the model rule)
                 assert isinstance(basis, QuadraticBasis) and th_a is not None  # quad_actor: quadratic basis
                 held["Pa"] = basis.matrix(th_a)[:k].copy()
                 held["Pc"] = None if th_a is th_u else basis.matrix(th_u)[:k].copy()
+            pm = None
+            if pred_on:   # the model-based hold where its prediction is certified
+                pm = predict_from(t, y)
+                if pm is not None:
+                    held["pred"], held["tP"], pm = pm
+                    held["model"] = held["rel"] = False
+            if sampling == "event" and held["pred"] is None:
+                held["qf"] = practical_floor(y)
+                # entered only well inside (radius ZONE_ENTRY of the zone's), left at its boundary:
+                # the zero-error input then needs a positive time to leave it, no chatter
+                held["ball"] = eQe_of(X[:k]) < _ZONE_ENTRY * _ZONE_ENTRY * held["qf"]
+            # inside the practical ellipsoid the zero-error input is held (a dead zone on e_s)
+            Xv = np.concatenate((np.zeros(k), X[k:])) if held["ball"] else X
+            held["e"] = Xv[:k].copy()
             Psi_a = S.actor_features(Xv)
             v = Psi_a @ th_a
             ud = ud_of(y[i_z]) if ff else zero_m
@@ -1699,7 +1862,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             else:
                 v_c = Psi_a @ th_u
                 held["u_c"], held["R_c"] = applied(v_c, ud, lv), Rcost(v_c, lv)
-            if sampling == "event" and not held["ball"]:
+            if sampling == "event" and not held["ball"] and held["pred"] is None:
                 # the model rule where the sample certifies the decrease, else the Lipschitz rule
                 held["model"] = model
                 held["rel"] = False
@@ -1719,6 +1882,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 in_guard = sm >= s_guard * (1.0 - 1e-9) or (held["guard"] and sm > s_release)
                 held["guard"] = in_guard
                 if in_guard:
+                    held["pred"], pm = None, None
                     sb = y[i_s][:kb]
                     act = np.abs(sb) > s_release
                     G_full = S.dyn.G(y[i_s])
@@ -1745,12 +1909,15 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             # the held input follows the reference only if it moves (h(z_k) = 0: z stays at z_k,
             # and the generated input is the sampled one)
             held["follow"] = hold_ref and not held["guard"] and bool(np.any(hfun(y[i_z])))
-            ev_L.append(math.nan if held["L"] is None or held["ball"] else held["L"])
+            ev_L.append(math.nan if held["L"] is None or held["ball"] or held["pred"] is not None
+                        else held["L"])
+            ev_pm.append(math.nan if pm is None else pm)
             ev_v.append(np.array(v_app, dtype=float))
             ev_sig.append(sig)
             ev_guard.append(bool(held["guard"]))
             ev_e.append(np.full(k, math.nan) if held["guard"] or not hold_ref else held["e"].copy())
-            ev_rule.append("guard" if held["guard"] else "zone" if held["ball"] else
+            ev_rule.append("guard" if held["guard"] else "predict" if held["pred"] is not None else
+                           "zone" if held["ball"] else
                            "relative" if held["rel"] else "model" if held["model"] else "lipschitz")
 
     s_back = (s_guard - 2.0) if guard_on else 3.0
@@ -2098,6 +2265,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         hold="" if continuous else str(ctrl.hold),
         held_error=(np.asarray(ev_e[:ev.size], dtype=float).reshape(-1, k) if not continuous
                     else np.zeros((0, k))),
+        predicted_margin=(np.asarray(ev_pm[:ev.size], dtype=float) if sampling == "event"
+                          else np.zeros(0)),
         safety_violation=violation,
         critic_law=S.law if learning else "frozen", bellman_rms=diag[:, 0], bellman_rms_relative=diag[:, 1],
         rank_condition=diag[:, 2], converged=converged, convergence_rule=rule,

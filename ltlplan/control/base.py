@@ -307,7 +307,14 @@ class LearningResult:
         The rule in force from each event on: ``"lipschitz"``, ``"model"`` (the model rule, or
         the Lipschitz rule, whichever keeps the input longer), ``"relative"`` (the model rule's
         relative certificate, where the sample did not certify the absolute one), ``"zone"``
-        (the practical dead zone), ``"guard"`` (the safeguard); empty for other sampling.
+        (the practical dead zone), ``"predict"`` (the model-based hold: the policy applied to
+        the model's prediction from the sample, certified to stay in the hold's set, see
+        ``predicted_margin``), ``"guard"`` (the safeguard); empty for other sampling.
+    predicted_margin : ndarray (E,)
+        For ``"predict"`` events: the smallest margin of the prediction to the hold's set
+        (:class:`~ltlplan.control.PredictedHold`) over its horizon; the event fires before the
+        measured state's distance to the prediction reaches half the prediction's margin at
+        that time, so the measured margin stays above it.  ``nan`` for other events.
     guard_active : ndarray (E,)
         Whether the safeguard's push-back input was held from that event on.
     safety_violation : dict or None
@@ -377,6 +384,7 @@ class LearningResult:
     event_rule: tuple = ()
     hold: str = ""
     held_error: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    predicted_margin: np.ndarray = field(default_factory=lambda: np.zeros(0))
     safety_violation: dict | None = None
     critic_law: str = ""
     bellman_rms: np.ndarray = field(default_factory=lambda: np.zeros(0))

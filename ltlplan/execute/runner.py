@@ -296,7 +296,7 @@ class _Runner:
 
     # -------------------------------------------------------------- segments
     def run_segment(self, stage, phase: str, duration: float, ctrl, *, learning: bool,
-                    warm: tuple[np.ndarray, np.ndarray] | None):
+                    warm: tuple[np.ndarray, np.ndarray] | None, predict=None):
         index = len(self.segments) + 1
         t0 = self.t
         mon = _Monitor(self, index, phase, stage, t0, duration)
@@ -313,7 +313,8 @@ class _Runner:
                     kwargs["initial_weights"] = warm
                 result = ctrl.learn(problem, self.x.copy(), duration, t0=t0, **kwargs)
             else:
-                result = ctrl.run(problem, self.x.copy(), duration, t0=t0, monitor=mon)
+                kw: dict[str, Any] = {"predict": predict} if predict is not None else {}
+                result = ctrl.run(problem, self.x.copy(), duration, t0=t0, monitor=mon, **kw)
         except ControllerDivergedError as exc:
             outcome = "diverged"
             # the controller's record up to the divergence (inputs, events) when it gives one
@@ -800,7 +801,8 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
             if ctrl is None:
                 ctrl, learning = _build_controller(mission), True
             seg = runner.run_segment(hold_stage, "hold", float(sim.hold_time), ctrl,
-                                     learning=learning, warm=None)
+                                     learning=learning, warm=None,
+                                     predict=None if learning else _hold_prediction(hold_stage, mission, ctrl))
             if seg.outcome == "violation":
                 raise runner.violation_stop()
             _check_budget_outcome(runner, seg, "the hold phase")
@@ -867,6 +869,36 @@ def _holding_hint(runner, stage, t: float) -> str:
 def _simulated_time(runner) -> float:
     """Simulated time covered by the segments (the time the safe part was checked over)."""
     return float(sum(seg.t_final - seg.t0 for seg in runner.segments))
+
+
+def _hold_prediction(stage, mission, ctrl):
+    """The set the hold phase keeps the state in, for the controller's model-based hold
+    (:class:`~ltlplan.control.PredictedHold`): the goal's tolerance on the states its tracking
+    predicate names, or the goal's region (the safe set always; the controller adds it); None
+    for a controller whose ``run`` has no ``predict`` option."""
+    import inspect
+
+    from ..control import PredictedHold
+    from .stats import goal_predicate
+
+    try:
+        if "predict" not in inspect.signature(ctrl.run).parameters:
+            return None
+    except (TypeError, ValueError):
+        return None
+    n = mission.system.n
+    p = goal_predicate(stage, mission)
+    if p is not None:
+        eps = float(p.epsilon)
+        if math.isfinite(eps) and eps > 0:
+            return PredictedHold(tolerance=eps, states=tuple(int(i) for i in p.states))
+    goal = getattr(stage, "goal", None)
+    pred = mission.predicates.get(goal) if isinstance(goal, str) else None
+    if pred is not None and getattr(pred, "kind", None) == "inside":
+        region = mission.regions.get(pred.region)
+        if region is not None and getattr(region, "n", None) == n:
+            return PredictedHold(region=region)
+    return PredictedHold()
 
 
 def _hold_stage(runner, plan):

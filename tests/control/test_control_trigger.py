@@ -216,7 +216,12 @@ def replay(ctrl, prob, res, t0, learning, extend=0.0):
     ``e_k`` and the live reference, independently of the controller's code:
     ``v(t) = -G(s~)^T (P X~)_{1..k} / gamma1`` with ``X~ = [e_k; z_s(t)]``, ``s~ = e_k + z_s(t)``,
     ``G(s~) = D(s~) A g(b^{-1}(s~))`` and ``P`` the held actor's quadratic form, with
-    ``u_d(z(t))`` and ``lambda - |u_d(z(t))|`` live."""
+    ``u_d(z(t))`` and ``lambda - |u_d(z(t))|`` live.
+
+    From a ``"predict"`` event (the model-based hold of ``run(predict=...)``) the input is the
+    policy at the model's closed-loop prediction from the sample; the model is the plant here,
+    so the replay regenerates it as the same policy at the replayed state itself,
+    ``e_k -> e(t) = s(x(t)) - z_s(t)``."""
     sysm = prob.system
     lam = ctrl.input_bound
     ex = Exploration.from_spec(ctrl.exploration) if learning else None
@@ -248,13 +253,16 @@ def replay(ctrl, prob, res, t0, learning, extend=0.0):
         guard = bool(res.guard_active[j])
         ud0, lv0 = feedforward(a)
         e_k = res.held_error[j] if ref else None
+        pred = bool(res.event_rule) and res.event_rule[j] == "predict"
         if ref and not guard:
             th = S.backup_weights() if res.backup_active.size and res.backup_active[j] else res.actor_history[i0]
             Pk = S.basis.matrix(th)[:k]
 
-        def u_of(t, v0=v0, sc=sc, ud0=ud0, lv0=lv0, e_k=e_k, guard=guard):
+        def u_of(t, x, v0=v0, sc=sc, ud0=ud0, lv0=lv0, e_k=e_k, guard=guard, pred=pred):
             if guard:   # the safeguard's push-back: held, with the whole bound
                 return lam * np.tanh(v0 / lam)
+            if pred:    # the policy at the (model's = replayed) state
+                e_k = T.to_s(x) - T.to_s(prob.reference.sample(np.array([t]))[0])
             if ref:
                 v0 = _generated_v(ctrl, T, Pk, prob, e_k, t)
                 ud0, lv0 = feedforward(t)
@@ -262,7 +270,7 @@ def replay(ctrl, prob, res, t0, learning, extend=0.0):
             return lv0 * np.tanh(v / lv0) + ud0
 
         def rhs(t, x, u_of=u_of):
-            return f(x) + g(x) @ u_of(t)
+            return f(x) + g(x) @ u_of(t, x)
         mask = (res.t > a) & (res.t <= b)
         x = res.x[i0].copy()
         sol = scipy.integrate.solve_ivp(rhs, (a, b), x, rtol=1e-10, atol=1e-12, dense_output=True)
@@ -366,6 +374,25 @@ def test_missions_replayed_in_x_stay_inside(path):
         _check_replay(ctrl, prob, res, seg.t0, seg.learning, tol=1e-2)
         checked += 1
     assert checked >= 2
+    assert result.satisfied
+    _check_hold(mission, [s for s in result.segments if s.phase == "hold"][-1])
+
+
+def _check_hold(mission, seg):
+    """The hold after acceptance: events at most 10 % of its solver steps (issue 10), and the
+    state kept in the hold's set over the whole hold: the goal's tolerance on the states its
+    tracking predicate names, or the goal region (checked here from the recorded states)."""
+    from ltlplan.execute.stats import goal_distance, goal_predicate
+
+    res = seg.result
+    assert res.n_events <= 0.1 * res.n_steps, (res.event_times - seg.t0, res.event_rule, res.n_steps)
+    assert res.event_rule[0] == "predict"
+    p = goal_predicate(seg.stage, mission)
+    if p is not None:
+        assert np.all(goal_distance(seg, mission) < p.epsilon)
+    else:
+        region = mission.regions[mission.predicates[seg.stage.goal].region]
+        assert np.all(region.margin(res.x) >= 0)
 
 
 # ---------------------------------------------------------------- 5. a mission that pushes into a face
@@ -622,3 +649,106 @@ def test_lipschitz_ball_crossing_a_face_uses_the_finite_points_quietly(m):
         warnings.simplefilter("error")
         L = local_lipschitz(v, np.zeros(2), 1.0, safety=1.0)
     assert L == pytest.approx(np.linalg.norm(K, 2), rel=1e-6)
+
+
+# ---------------------------------------------------------------- 6. the hold: zone and model-based hold
+def _paper_circle(learn=10.0):
+    prob, x0, kw = PLANTS["paper"]()
+    ctrl = BarrierActorCritic(**kw)
+    ctrl.learn(prob, x0, learn)
+    return prob, x0, ctrl
+
+
+def test_zone_does_not_chatter_where_the_open_loop_is_unstable():
+    """The paper's plant on its circle (open loop unstable there) with a tolerance: the zone was
+    entered at its boundary and left 1 ms later (52 events, 8 inter-event times under 10 ms,
+    the shortest at the dwell, against 33 events without the zone).  Entered at half its radius,
+    the zero-error input needs a positive time to leave it."""
+    import dataclasses
+
+    prob, x0, ctrl = _paper_circle()
+    bare = ctrl.run(prob, x0, 10.0)
+    tol = ctrl.run(dataclasses.replace(prob, tolerance=0.6), x0, 10.0)
+    assert "zone" in tol.event_rule
+    assert tol.min_inter_event_time > 20 * ctrl.min_dwell
+    assert tol.n_events <= 1.25 * bare.n_events
+
+
+def _hold_margin(res, prob, spec):
+    """The measured margin to the PredictedHold's set at every sample, from the record alone."""
+    m = prob.safe_set.margin(res.x)
+    if spec.tolerance is not None:
+        idx = list(spec.states) if spec.states is not None else slice(None)
+        m = np.minimum(m, spec.tolerance - np.linalg.norm(res.x[:, idx] - res.z[:, idx], axis=1))
+    if spec.region is not None:
+        m = np.minimum(m, spec.region.margin(res.x))
+    return m
+
+
+def test_predicted_hold_keeps_the_state_in_its_set_with_one_sample():
+    """The model-based hold (Lunze & Lehmann 2010): from the sample, the model's closed loop
+    stays within the tolerance over the whole run, so the policy applied to that prediction is
+    the input and no further sample is needed; the replay in x regenerates the same run.  (The
+    plant's open loop is unstable: the 1e-6 differences of the plant's and the prediction's
+    solvers grow with it and leave the tube after about 4.7 s, an event the trigger locates.)"""
+    from ltlplan.control import PredictedHold
+
+    prob, x0, ctrl = _paper_circle()
+    run0 = ctrl.run(prob, x0, 3.0)           # to a state near the circle
+    spec = PredictedHold(tolerance=0.5)
+    res = ctrl.run(prob, run0.x_final, 4.0, t0=run0.t_final, predict=spec)
+    assert res.event_rule == ("predict",) and res.n_events == 1
+    margin = _hold_margin(res, prob, spec)
+    assert margin.min() > 0.5 * res.predicted_margin[0] > 0
+    # the replay is the model's closed loop from the sample: the tube bounds the distance to it
+    _check_replay(ctrl, prob, res, run0.t_final, False, tol=0.5 * res.predicted_margin[0])
+    assert ctrl.run(prob, run0.x_final, 4.0, t0=run0.t_final).n_events > 5
+
+
+def test_predicted_hold_samples_again_when_the_plant_leaves_the_prediction(monkeypatch):
+    """A model that is wrong (an extra drift of 0.01 per second in x1's barrier coordinate, about
+    0.15 per second in x1): the measured state leaves the tube around the prediction, an event
+    fires there and the next prediction starts from the measurement; the state stays in the set
+    throughout."""
+    import ltlplan.control.actor_critic as ac
+    from ltlplan.control import PredictedHold
+
+    prob, x0, ctrl = _paper_circle()
+    run0 = ctrl.run(prob, x0, 3.0)
+    real = scipy.integrate.solve_ivp
+
+    def wrong_model(fun, span, w0, **kw):
+        return real(lambda t, w: fun(t, w) + np.r_[0.01, np.zeros(w.size - 1)], span, w0, **kw)
+    monkeypatch.setattr(ac.scipy.integrate, "solve_ivp", wrong_model)
+    spec = PredictedHold(tolerance=0.6)
+    res = ctrl.run(prob, run0.x_final, 5.0, t0=run0.t_final, predict=spec)
+    assert res.n_events >= 4 and set(res.event_rule) == {"predict"}
+    assert res.min_inter_event_time > 10 * ctrl.min_dwell
+    assert _hold_margin(res, prob, spec).min() > 0
+
+
+def test_predicted_hold_keeps_a_region():
+    """A region goal (the double integrator coasting into a box): the hold's set is the box."""
+    from ltlplan.control import PredictedHold
+
+    prob, x0, kw = PLANTS["double-integrator"]()
+    ctrl = BarrierActorCritic(exploration=None, **kw)
+    ctrl.learn(prob, x0, 5.0)
+    box = Polytope.box([0.5, -1.0], [1.5, 1.0])
+    x1 = np.array([0.55, 0.2])          # inside, moving out of the box's far side... then back
+    spec = PredictedHold(region=box)
+    res = ctrl.run(prob, x1, 4.0, predict=spec)
+    assert res.event_rule[0] == "predict" and res.n_events == 1
+    assert _hold_margin(res, prob, spec).min() > 0
+    _check_replay(ctrl, prob, res, 0.0, False, tol=1e-3)
+
+
+def test_predicted_hold_bad_input():
+    from ltlplan.control import PredictedHold
+    from ltlplan.errors import ControllerError
+
+    prob, x0, ctrl = _paper_circle(learn=1.0)
+    for bad, msg in ((PredictedHold(tolerance=-1.0), "tolerance"), (PredictedHold(states=(5,)), "states"),
+                     (PredictedHold(horizon=0.0), "horizon"), ("yes", "PredictedHold or None")):
+        with pytest.raises(ControllerError, match=msg):
+            ctrl.run(prob, x0, 1.0, predict=bad)

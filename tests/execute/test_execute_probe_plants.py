@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
 
 import ltlplan
 from ltlplan.cli import main
@@ -28,18 +29,33 @@ def _run(name, tmp_path):
 
 
 def _replay_hold(mission, trace):
-    """Max deviation of the hold phase re-simulated with the recorded inputs, and the states."""
+    """Max deviation of the hold phase re-simulated with the recorded inputs, and the states.
+
+    Between two events the input is constant (a held input on a constant reference) or, in
+    the model-based hold (rule ``"predict"``), the policy at the model's prediction: smooth in
+    time.  Either way the cubic spline through the inputs recorded at the solver steps of the
+    interval (the event's own row starts the next interval) reproduces it to the solver's order."""
     sys_ = mission.system
     hold = np.asarray(trace["phase"]) == "hold"
     t = np.asarray(trace["t"], float)[hold]
     X = np.stack([np.asarray(trace[f"x_{s}"], float)[hold] for s in sys_.state_names], axis=1)
     U = np.stack([np.asarray(trace[f"u_{u}"], float)[hold] for u in sys_.input_names], axis=1)
+    ev = np.asarray(trace["event"], float)[hold] > 0
+    starts = sorted(set(np.flatnonzero(ev).tolist()) | {0})
+    interval = np.searchsorted(np.asarray(starts), np.arange(len(t)), side="right") - 1
+    ends = starts[1:] + [len(t)]
+    splines = {}
+    for j, (a, b) in enumerate(zip(starts, ends)):
+        tt, uu = t[a:b], U[a:b]
+        keep = np.r_[True, np.diff(tt) > 0]
+        splines[j] = CubicSpline(tt[keep], uu[keep]) if keep.sum() >= 3 else None
     x, dev, xs = X[0].copy(), 0.0, [X[0]]
     for i in range(len(t) - 1):
         if t[i + 1] <= t[i]:
             continue
-        sol = solve_ivp(lambda _t, y, u=U[i]: sys_.f(y) + sys_.g(y) @ u, (t[i], t[i + 1]), x,
-                        rtol=1e-10, atol=1e-12)
+        cs = splines[interval[i]]
+        sol = solve_ivp(lambda _t, y, u=U[i], cs=cs: sys_.f(y) + sys_.g(y) @ (u if cs is None else cs(_t)),
+                        (t[i], t[i + 1]), x, rtol=1e-10, atol=1e-12)
         x = sol.y[:, -1]
         xs.append(x)
         dev = max(dev, float(np.max(np.abs(x - X[i + 1]))))
