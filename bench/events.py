@@ -124,8 +124,30 @@ def sub_problem_rows(learn: float, run: float, rules, holds=("reference", "state
     return rows
 
 
-def mission_rows(rules, practical_fraction=None, holds=("reference",)):
-    """Per mission, hold and rule: the largest stage share events/steps and the hold phase's."""
+def _hold_phase(res, mission):
+    """(events, steps), events/s and the worst goal distance / eps of the hold phase (for a
+    region goal: the smallest margin to the goal region, negative outside)."""
+    from ltlplan.execute.stats import goal_distance, goal_predicate
+
+    for seg in res.segments:
+        ne, ns = seg.stats.get("events"), getattr(seg.result, "n_steps", None)
+        if seg.phase != "hold" or ne is None or not ns:
+            continue
+        p = goal_predicate(seg.stage, mission)
+        if p is not None:
+            worst = f"{float(np.max(goal_distance(seg, mission)) / p.epsilon):.2f} eps"
+        else:
+            pred = mission.predicates.get(seg.stage.goal) if isinstance(seg.stage.goal, str) else None
+            region = mission.regions.get(getattr(pred, "region", None)) if pred is not None else None
+            worst = "-" if region is None else f"margin {float(np.min(region.margin(seg.x))):.3f}"
+        return (ne, ns), ne / max(seg.t_final - seg.t0, 1e-12), worst
+    return None, float("nan"), "-"
+
+
+def mission_rows(rules, practical_fraction=None, holds=("reference",), hold_peer=False):
+    """Per mission, hold and rule: the largest stage share events/steps and the hold phase's
+    (``hold_peer``: also the hold phase of the same run with ``hold_predict: false``, the
+    trigger and the dead zone instead of the model-based hold)."""
     import dataclasses
 
     import ltlplan
@@ -142,21 +164,23 @@ def mission_rows(rules, practical_fraction=None, holds=("reference",)):
                     params["practical_fraction"] = practical_fraction
                 m = dataclasses.replace(base, controller=dataclasses.replace(base.controller, params=params))
                 res = ltlplan.run(m, plots=False)
-                stages, hold_ph, hold_rate = [], None, float("nan")
+                stages = []
                 for seg in res.segments:
                     ne, ns = seg.stats.get("events"), getattr(seg.result, "n_steps", None)
-                    if ne is None or not ns:
-                        continue
-                    if seg.phase == "hold":
-                        hold_ph = (ne, ns)
-                        hold_rate = ne / max(seg.t_final - seg.t0, 1e-12)
-                    else:
+                    if ne is not None and ns and seg.phase != "hold":
                         stages.append((ne, ns))
+                hold_ph, hold_rate, hold_worst = _hold_phase(res, m)
+                peer = None
+                if hold_peer:
+                    params["hold_predict"] = False
+                    m2 = dataclasses.replace(base, controller=dataclasses.replace(base.controller, params=params))
+                    r2 = ltlplan.run(m2, plots=False)
+                    peer = _hold_phase(r2, m2)[::2] + (r2.satisfied,)
                 worst = max(stages, key=lambda p: p[0] / p[1]) if stages else None
                 tot = (sum(p[0] for p in stages), sum(p[1] for p in stages)) if stages else None
                 rows.append(dict(mission=path.stem, hold_kind=hold, rule=rule, n_stages=len(stages),
                                  worst=worst, total=tot, hold=hold_ph, hold_rate=hold_rate,
-                                 satisfied=res.satisfied))
+                                 hold_worst=hold_worst, peer=peer, satisfied=res.satisfied))
     return rows
 
 
@@ -175,6 +199,8 @@ def main(argv=None) -> int:
                          "the sub-problems, reference for the missions")
     ap.add_argument("--practical-fraction", type=float, default=None,
                     help="missions: override practical_fraction (0: no dead zone, the old behaviour)")
+    ap.add_argument("--hold-peer", action="store_true",
+                    help="missions: also run each with hold_predict: false (the hold's peer)")
     ap.add_argument("--no-missions", action="store_true")
     ap.add_argument("--no-sub-problems", action="store_true")
     a = ap.parse_args(argv)
@@ -194,12 +220,17 @@ def main(argv=None) -> int:
     if a.no_missions:
         return 0
     print("\nevents / solver steps in every mission of missions/ (default settings but the rule)\n")
-    print("| mission | hold | rule | stages | worst stage | all stages | hold phase | hold events/s | satisfied |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for r in mission_rows(rules, a.practical_fraction, holds or ("reference",)):
+    peer_h = " hold, hold_predict false | its worst |" if a.hold_peer else ""
+    print(f"| mission | hold | rule | stages | worst stage | all stages | hold phase | hold events/s "
+          f"| hold's worst goal distance |{peer_h} satisfied |")
+    print("|---|---|---|---|---|---|---|---|---|" + ("---|---|" if a.hold_peer else ""))
+    for r in mission_rows(rules, a.practical_fraction, holds or ("reference",), a.hold_peer):
+        peer = ""
+        if r["peer"] is not None:
+            peer = f" {_frac(r['peer'][0])} | {r['peer'][1]} |" + ("" if r["peer"][2] else " (not satisfied)")
         print(f"| {r['mission']} | {r['hold_kind']} | {r['rule']} | {r['n_stages']} | {_frac(r['worst'])} | "
-              f"{_frac(r['total'])} | {_frac(r['hold'])} | {r['hold_rate']:.2f} | {r['satisfied']} |",
-              flush=True)
+              f"{_frac(r['total'])} | {_frac(r['hold'])} | {r['hold_rate']:.2f} | {r['hold_worst']} |{peer} "
+              f"{r['satisfied']} |", flush=True)
     return 0
 
 

@@ -532,6 +532,12 @@ class BarrierActorCritic(ParamsMixin):
     init : "lqr", "random" or "zero"
         Initial weights: the discounted LQR solution (linearised where ``warm_start_at``
         says) mapped onto the basis, uniform in ``[0, 1]`` (the paper's), or zero.
+    hold_predict : bool
+        A mission's hold phase (after acceptance) uses the model-based hold of
+        :class:`PredictedHold` (default True): the policy applied to the model's prediction
+        where the model certifies that it keeps the state in the goal's tolerance (or region)
+        and the safe set, a sample when the measured state leaves the tube around it.  False:
+        the hold samples with the run's trigger and the dead zone.  Not used by ``learn``.
     warm_start_at : "auto", "reference" or "centre"
         Where the LQR warm start (and the Simplex backup, the same weights) is linearised:
         ``"reference"`` at the stage's reference at its start, ``X0 = [0; z_s(t0)]`` (zero
@@ -628,7 +634,7 @@ class BarrierActorCritic(ParamsMixin):
                  trigger: str = "auto", dynamic_theta: float | None = None,
                  dynamic_rate: float = 1.0, practical_fraction: float = 0.25,
                  model_decrease: float = 0.99, hold: str = "reference",
-                 warm_start_at: str = "auto") -> None:
+                 warm_start_at: str = "auto", hold_predict: bool = True) -> None:
         self.Q = Q
         self.input_bound = input_bound
         self.discount = discount
@@ -667,6 +673,7 @@ class BarrierActorCritic(ParamsMixin):
         self.model_decrease = model_decrease
         self.hold = hold
         self.warm_start_at = warm_start_at
+        self.hold_predict = hold_predict
 
     # ------------------------------------------------------------------ validation
     def check_params(self) -> None:
@@ -739,6 +746,8 @@ class BarrierActorCritic(ParamsMixin):
             raise ControllerError(f"actor_basis must be 'critic', 'linear' or a Basis, got {self.actor_basis!r}")
         if self.init not in _INITS:
             raise ControllerError(f"init must be one of {list(_INITS)}, got {self.init!r}")
+        if not isinstance(self.hold_predict, (bool, np.bool_)):
+            raise ControllerError(f"hold_predict must be true or false, got {self.hold_predict!r}")
         if self.warm_start_at not in _WARM_AT:
             raise ControllerError(f"warm_start_at must be 'auto' (the reference with feedforward, else the "
                                   f"centre), 'reference' (linearise the LQR warm start at the stage's "

@@ -802,7 +802,8 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
                 ctrl, learning = _build_controller(mission), True
             seg = runner.run_segment(hold_stage, "hold", float(sim.hold_time), ctrl,
                                      learning=learning, warm=None,
-                                     predict=None if learning else _hold_prediction(hold_stage, mission, ctrl))
+                                     predict=None if learning or not getattr(ctrl, "hold_predict", False)
+                                     else _hold_prediction(hold_stage, mission, ctrl))
             if seg.outcome == "violation":
                 raise runner.violation_stop()
             _check_budget_outcome(runner, seg, "the hold phase")
