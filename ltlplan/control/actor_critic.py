@@ -103,11 +103,10 @@ _BACKUPS = ("auto", "lqr", "none")
 _TRIGGERS = ("auto", "lipschitz", "model")
 _HOLDS = ("reference", "state")
 _WARM_AT = ("auto", "reference", "centre")
-#: the practical dead zone is entered at this fraction of its radius and left at its boundary
-#: (hysteresis): from the entry the zero-error input needs a positive time to leave the zone, at
-#: least ``ln(1 / ZONE_ENTRY) / L`` with ``L`` a Lipschitz constant of the error dynamics under
-#: it (Gronwall), so it does not chatter at the dwell where the open loop is unstable
-_ZONE_ENTRY = 0.5
+#: the practical dead zone is entered only where the model says that the zone's input keeps the
+#: state in it over this many seconds (or the rest of the run): entered at its boundary where
+#: the open loop is unstable, it was left 1 ms later (chatter at the dwell)
+_ZONE_HORIZON = 10.0
 
 
 # ---------------------------------------------------------------------- the model-based hold
@@ -1748,6 +1747,42 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             return None
         return sol, t + H, float(m_.min())
 
+    def zone_certified(t, y, qf):
+        """Whether the zone's input (the policy at zero error, ``u([0; z_s(t)])``, with
+        feedforward ``u_d(z(t))``; held as sampled on a reference at rest or with the
+        zero-order hold) keeps the model's state in the ellipsoid ``e^T Q e < q_f`` from the
+        sample ``y`` over ``min(ZONE_HORIZON, time left)``: the dead zone is entered only there."""
+        H = min(t_end - t, _ZONE_HORIZON)
+        if not H > 0.0:
+            return True
+        th_a, Pa = held["th_app"], held["Pa"]
+        e0 = np.zeros(k)
+        live = hold_ref and bool(np.any(hfun(y[i_z])))
+        if not live:
+            Xk, _ = X_at(y)
+            ud_k = ud_of(y[i_z]) if ff else zero_m
+            u_k = applied(v_tilde(np.concatenate((e0, Xk[k:])), th_a, Pa), ud_k, lam_of(ud_k))
+
+        def zrhs(tt, w):
+            F, G, _, _, X, hz = plant_terms(w[:k], w[k:])
+            if live:
+                ud = ud_of(w[k:]) if ff else zero_m
+                u_ = applied(v_tilde(np.concatenate((e0, X[k:])), th_a, Pa), ud, lam_of(ud))
+            else:
+                u_ = u_k
+            return np.concatenate((F + G @ u_, hz))
+
+        def leave(tt, w):
+            return qf - eQe_of(X_at(w)[1])
+        leave.terminal = True  # type: ignore[attr-defined]
+        try:
+            sol = scipy.integrate.solve_ivp(zrhs, (t, t + H), np.concatenate((y[i_s], y[i_z])),
+                                            method="DOP853", rtol=1e-9, atol=1e-11, events=leave,
+                                            max_step=max(10.0 * float(ctrl.min_dwell), 0.02))
+        except (FloatingPointError, ValueError, OverflowError):
+            return False
+        return bool(sol.status == 0)
+
     def pred_live(t):
         """``(v, u, R, u_c, R_c, ud, lam_mu)`` of the policy at the model's prediction at ``t``."""
         w = held["pred"].sol(min(t, held["tP"]))
@@ -1854,9 +1889,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                     held["model"] = held["rel"] = False
             if sampling == "event" and held["pred"] is None:
                 held["qf"] = practical_floor(y)
-                # entered only well inside (radius ZONE_ENTRY of the zone's), left at its boundary:
-                # the zero-error input then needs a positive time to leave it, no chatter
-                held["ball"] = eQe_of(X[:k]) < _ZONE_ENTRY * _ZONE_ENTRY * held["qf"]
+                # entered only where the model keeps the state in it under the zone's input
+                held["ball"] = eQe_of(X[:k]) < held["qf"] and zone_certified(t, y, held["qf"])
             # inside the practical ellipsoid the zero-error input is held (a dead zone on e_s)
             Xv = np.concatenate((np.zeros(k), X[k:])) if held["ball"] else X
             held["e"] = Xv[:k].copy()

@@ -661,17 +661,16 @@ def _paper_circle(learn=10.0):
 
 def test_zone_does_not_chatter_where_the_open_loop_is_unstable():
     """The paper's plant on its circle (open loop unstable there) with a tolerance: the zone was
-    entered at its boundary and left 1 ms later (52 events, 8 inter-event times under 10 ms,
-    the shortest at the dwell, against 33 events without the zone).  Entered at half its radius,
-    the zero-error input needs a positive time to leave it."""
+    entered at its boundary and left 1 ms later (73 events, 10 inter-event times under 10 ms,
+    the shortest at the dwell, against 29 events without the zone).  Entered only where the
+    model keeps the state in it under the zone's input, it is not entered here."""
     import dataclasses
 
     prob, x0, ctrl = _paper_circle()
     bare = ctrl.run(prob, x0, 10.0)
     tol = ctrl.run(dataclasses.replace(prob, tolerance=0.6), x0, 10.0)
-    assert "zone" in tol.event_rule
     assert tol.min_inter_event_time > 20 * ctrl.min_dwell
-    assert tol.n_events <= 1.25 * bare.n_events
+    assert tol.n_events <= bare.n_events + 2
 
 
 def _hold_margin(res, prob, spec):

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import make_interp_spline
 
 import ltlplan
 from ltlplan.cli import main
@@ -33,8 +33,9 @@ def _replay_hold(mission, trace):
 
     Between two events the input is constant (a held input on a constant reference) or, in
     the model-based hold (rule ``"predict"``), the policy at the model's prediction: smooth in
-    time.  Either way the cubic spline through the inputs recorded at the solver steps of the
-    interval (the event's own row starts the next interval) reproduces it to the solver's order."""
+    time.  Either way the quintic spline through the inputs recorded at the solver steps of the
+    interval (the event's own row starts the next interval) reproduces it (to ~6e-7 here; a
+    cubic one leaves 1.3e-5 on the chain of three integrators)."""
     sys_ = mission.system
     hold = np.asarray(trace["phase"]) == "hold"
     t = np.asarray(trace["t"], float)[hold]
@@ -48,7 +49,8 @@ def _replay_hold(mission, trace):
     for j, (a, b) in enumerate(zip(starts, ends)):
         tt, uu = t[a:b], U[a:b]
         keep = np.r_[True, np.diff(tt) > 0]
-        splines[j] = CubicSpline(tt[keep], uu[keep]) if keep.sum() >= 3 else None
+        npts = int(keep.sum())
+        splines[j] = make_interp_spline(tt[keep], uu[keep], k=5 if npts >= 6 else 3 if npts >= 4 else 1) if npts >= 2 else None
     x, dev, xs = X[0].copy(), 0.0, [X[0]]
     for i in range(len(t) - 1):
         if t[i + 1] <= t[i]:
