@@ -245,8 +245,11 @@ class Exploration:
 
 # ---------------------------------------------------------------------- helpers
 def _check_trigger_scale(lam: Any, L: Any, gamma1: Any) -> None:
-    """The trigger divides by ``L^2 lambda gamma1`` and the input cost by ``lambda``: refuse values
-    whose products are not representable (0 by underflow, inf by overflow) before anything runs."""
+    """The input cost ``R(u)`` scales with ``lambda`` (``2 gamma1 lambda^2 ...``, divided by
+    ``lambda`` inside ``tanh``) and the static trigger's threshold divides by ``gamma1 L^2``: refuse
+    values whose products are not representable (0 by underflow, inf by overflow) before anything
+    runs.  ``L^2 lambda gamma1`` is checked as one product (with ``lambda = 1`` when unbounded), a
+    bound that covers both."""
     tiny, huge = 1e-150, 1e150  # squares stay normal doubles
     if lam is not None and _is_real(lam) and math.isfinite(lam) and lam > 0 and not tiny <= lam <= huge:
         err = ControllerError(f"input_bound (lambda) = {lam!r} is outside [{tiny:g}, {huge:g}]: the input "
@@ -845,7 +848,10 @@ class BarrierActorCritic(ParamsMixin):
         lam = None if self.input_bound is None else float(self.input_bound)
         if lam is None and samp == "event":
             samp = "continuous"
-            notes.append("lambda = inf: sampled at every solver step (the trigger divides by lambda)")
+            # the derived rule has no lambda in it (README "How the trigger is derived"), but event
+            # sampling is implemented (and tested) for the paper's bounded input only
+            notes.append("lambda = inf: sampled at every solver step (event sampling is implemented "
+                         "for a bounded input; set input_bound to sample at events)")
         qmin = float(np.linalg.eigvalsh(Qm).min())
         if samp == "event" and qmin <= 0:
             notes.append("lambda_min(Q) = 0: the trigger threshold reduces to R(u_hat) and the floor")
