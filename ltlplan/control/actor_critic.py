@@ -43,7 +43,11 @@ Conventions are those of ``controller-math.md`` (sections 2-5).  In short:
   ``trigger="model"`` (and ``"auto"`` from an admissible start) instead fires when the held actor's
   value stops decreasing by ``model_decrease * (e_s^T Q e_s + R(u_hat))`` under the held input;
   ``dynamic_theta`` filters either rule's slack (Girard's dynamic triggering); with a
-  tolerance, ``practical_fraction`` sets a dead zone near the reference.
+  tolerance, ``practical_fraction`` sets a dead zone near the reference (entered where the
+  model certifies that the zone's input keeps the state in it).  ``run(predict=PredictedHold(...))``
+  (a mission's hold phase, ``hold_predict``): the policy applied to the model's prediction
+  where it is certified to stay in the hold's set, a sample when the state leaves a tube
+  around it.
 * Safeguard (``safety_guard``, event sampling): when a barrier coordinate reaches
   ``|s_i| = safety_guard`` the held input becomes the saturated push-back input (the one that
   decreases ``sum s_i^2`` over the rows near their face fastest) until every
@@ -479,9 +483,10 @@ class BarrierActorCritic(ParamsMixin):
         ``eps``), samples with ``e_s^T Q e_s < q_f = lambda_min(Q) rho^2``,
         ``rho = practical_fraction * tolerance * sigma_min(D(z) A)`` (``||e_s|| <= rho`` means
         ``||x - z|| <= practical_fraction * tolerance`` to first order), hold the zero-error input
-        until ``e_s`` leaves that ellipsoid, and the Lipschitz rule's budget is floored at
-        ``q_f``: the guarantee is practical, with an ultimate bound set by the tolerance.
-        ``0``: off.
+        until ``e_s`` leaves that ellipsoid -- if the model, integrated under that input from the
+        sample, stays in the ellipsoid for 10 s (or the rest of the run); else the sample uses
+        the rule -- and the Lipschitz rule's budget is floored at ``q_f``: the guarantee is
+        practical, with an ultimate bound set by the tolerance.  ``0``: off.
     safety_guard : float or None
         ``|s_i|`` of a barrier coordinate at which the safeguard takes over (event sampling):
         the held input becomes the saturated input that decreases ``sum s_i^2`` over the rows
@@ -1735,12 +1740,16 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             ud = ud_of(z_) if ff else zero_m
             return np.concatenate((F + G @ applied(v_tilde(X, th_a, Pa), ud, lam_of(ud)), hz))
         w0 = np.concatenate((y[i_s], y[i_z]))
+
+        def out(tt, w):   # leaving the set ends a failed prediction early
+            return float(hold_margin(T.to_x(w[:k])[None, :], w[k:][None, :])[0])
+        out.terminal = True  # type: ignore[attr-defined]
         try:
             sol = scipy.integrate.solve_ivp(prhs, (t, t + H), w0, method="DOP853", rtol=1e-9,
-                                            atol=1e-11, dense_output=True)
+                                            atol=1e-11, dense_output=True, events=out)
         except (FloatingPointError, ValueError, OverflowError):
             return None
-        if not sol.success:
+        if sol.status != 0:
             return None
         tg = np.union1d(sol.t, np.linspace(t, t + H, int(math.ceil(H / pred_grid)) + 1))
         W = sol.sol(tg).T
