@@ -1744,6 +1744,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         def out(tt, w):   # leaving the set ends a failed prediction early
             return float(hold_margin(T.to_x(w[:k])[None, :], w[k:][None, :])[0])
         out.terminal = True  # type: ignore[attr-defined]
+        out.direction = -1   # type: ignore[attr-defined]   # a start on the boundary is no exit
         try:
             sol = scipy.integrate.solve_ivp(prhs, (t, t + H), w0, method="DOP853", rtol=1e-9,
                                             atol=1e-11, dense_output=True, events=out)
@@ -1758,7 +1759,10 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         if guard_on and float(np.max(np.abs(W[:, :kb]))) >= s_release:
             return None
         m_ = hold_margin(T.to_x(W[:, :k]), W[:, k:])
-        if not (np.all(np.isfinite(m_)) and float(m_.min()) > 0.0):
+        # the sample itself may lie on the boundary up to rounding (a stage ends as its goal is
+        # reached, boundary included); the prediction must be strictly inside after it
+        on = -1e-9 * (1.0 + float(np.max(np.abs(T.to_x(y[i_s])))))
+        if not (np.all(np.isfinite(m_)) and m_[0] >= on and (m_.size == 1 or float(m_[1:].min()) > 0.0)):
             return None
         return sol, t + H, float(m_.min())
 

@@ -389,7 +389,7 @@ def _check_hold(mission, seg):
     assert res.event_rule[0] == "predict"
     p = goal_predicate(seg.stage, mission)
     if p is not None:
-        assert np.all(goal_distance(seg, mission) < p.epsilon)
+        assert np.all(goal_distance(seg, mission) <= p.epsilon)
     else:
         region = mission.regions[mission.predicates[seg.stage.goal].region]
         assert np.all(region.margin(res.x) >= 0)
@@ -740,6 +740,24 @@ def test_predicted_hold_keeps_a_region():
     assert res.event_rule[0] == "predict" and res.n_events == 1
     assert _hold_margin(res, prob, spec).min() > 0
     _check_replay(ctrl, prob, res, 0.0, False, tol=1e-3)
+
+
+def test_predicted_hold_from_the_boundary_of_its_set():
+    """A hold that starts on the boundary of its tolerance (as a stage ends when its goal is
+    reached): the prediction moves inside at once, so the model-based hold takes the first
+    sample; the measured state never leaves the (closed) set."""
+    from ltlplan.control import PredictedHold
+
+    z2 = [-1.0985, -1.0985]
+    prob = TrackingProblem(get_model("paper"), Reference.constant(z2), Polytope.box([-30, -30], [30, 30]))
+    x0 = np.array(z2) + [0.4, 0.3]
+    ctrl = BarrierActorCritic(Q=800.0, exploration=None)
+    ctrl.learn(prob, x0, 2.0)
+    spec = PredictedHold(tolerance=float(np.linalg.norm(x0 - z2)))
+    res = ctrl.run(prob, x0, 5.0, predict=spec)
+    assert res.event_rule == ("predict",)
+    m = _hold_margin(res, prob, spec)
+    assert abs(m[0]) < 1e-9 and m[1:].min() > 0
 
 
 def test_predicted_hold_bad_input():
