@@ -234,7 +234,7 @@ def replay(ctrl, prob, res, t0, learning, extend=0.0):
     k = T.k
     ref = res.hold == "reference"
     S = ctrl._S if hasattr(ctrl, "_S") else None
-    if ref and S is None:   # a mission's controller, built but not run here: its set-up for prob
+    if (ref or "predict" in res.event_rule) and S is None:   # a mission's controller, built but not run here: its set-up for prob
         S = ctrl._setup(prob)
         S.check_feedforward(float(res.t[0]), float(res.t_final - res.t[0]))
         assert S.feedforward == (ff is not None)
@@ -254,7 +254,7 @@ def replay(ctrl, prob, res, t0, learning, extend=0.0):
         ud0, lv0 = feedforward(a)
         e_k = res.held_error[j] if ref else None
         pred = bool(res.event_rule) and res.event_rule[j] == "predict"
-        if ref and not guard:
+        if (ref or pred) and not guard:
             th = S.backup_weights() if res.backup_active.size and res.backup_active[j] else res.actor_history[i0]
             Pk = S.basis.matrix(th)[:k]
 
@@ -263,7 +263,7 @@ def replay(ctrl, prob, res, t0, learning, extend=0.0):
                 return lam * np.tanh(v0 / lam)
             if pred:    # the policy at the (model's = replayed) state
                 e_k = T.to_s(x) - T.to_s(prob.reference.sample(np.array([t]))[0])
-            if ref:
+            if ref or pred:
                 v0 = _generated_v(ctrl, T, Pk, prob, e_k, t)
                 ud0, lv0 = feedforward(t)
             v = v0 + (sc * sig(t) if sig is not None and sc > 0 else 0.0)
@@ -684,7 +684,8 @@ def _hold_margin(res, prob, spec):
     return m
 
 
-def test_predicted_hold_keeps_the_state_in_its_set_with_one_sample():
+@pytest.mark.parametrize("hold", ["reference", "state"])
+def test_predicted_hold_keeps_the_state_in_its_set_with_one_sample(hold):
     """The model-based hold (Lunze & Lehmann 2010): from the sample, the model's closed loop
     stays within the tolerance over the whole run, so the policy applied to that prediction is
     the input and no further sample is needed; the replay in x regenerates the same run.  (The
@@ -694,6 +695,7 @@ def test_predicted_hold_keeps_the_state_in_its_set_with_one_sample():
 
     prob, x0, ctrl = _paper_circle()
     run0 = ctrl.run(prob, x0, 3.0)           # to a state near the circle
+    ctrl.hold = hold                         # what the trigger holds does not matter here
     spec = PredictedHold(tolerance=0.5)
     res = ctrl.run(prob, run0.x_final, 4.0, t0=run0.t_final, predict=spec)
     assert res.event_rule == ("predict",) and res.n_events == 1
