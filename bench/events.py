@@ -55,9 +55,12 @@ def sub_problems():
             TrackingProblem(van_der_pol(), Reference.linear(circle, [0.0, 1.0]),
                             Polytope.box([-3, -3], [3, 3])),
             np.array([0.5, 0.0]), dict(Q=50.0, input_bound=5.0)),
-        "double integrator 2-D, |v| <= 2, to (5, 5)": (
+        # a reference at rest: "reach (5, 5) within 0.2", as a mission's goal stage states it (its
+        # eps); the trigger's dead zone (practical_fraction of it) ends the exponential tail of
+        # events, where the cost hardly changes; the periodic sampler samples on regardless
+        "double integrator 2-D, |v| <= 2, to (5, 5) within 0.2": (
             TrackingProblem(get_model("double_integrator_2d"), Reference.constant([5.0, 5.0, 0.0, 0.0]),
-                            Polytope.box([-10, -10, -2, -2], [10, 10, 2, 2])),
+                            Polytope.box([-10, -10, -2, -2], [10, 10, 2, 2]), tolerance=0.2),
             np.array([0.0, 0.0, 0.0, 0.0]), dict(Q=10.0, input_bound=2.0)),
     }
 
@@ -99,23 +102,27 @@ def best_period(ctrl, prob, x0, duration, target):
     return best
 
 
-def sub_problem_rows(learn: float, run: float, rules, holds=("reference", "state")):
-    """Learn once per sub-problem and hold (``auto`` and ``lipschitz`` learn alike, with the
-    Lipschitz rule), then deploy the learned policy with each trigger rule; the periodic peer
-    holds the same way."""
+def sub_problem_rows(learn: float, run: float, rules, holds=("reference", "state"), sigmas=(None,)):
+    """Learn once per sub-problem and hold (with the default settings: ``auto`` learns with the
+    model rule from the LQR warm start), then deploy the learned policy with each trigger rule
+    (and each ``model_decrease`` in ``sigmas``; None: the default); the periodic peer holds the
+    same way."""
     rows = []
     for name, (prob, x0, kw) in sub_problems().items():
         for hold in holds:
             ctrl = BarrierActorCritic(hold=hold, **kw)
             lr = ctrl.learn(prob, x0, learn)
             co = ctrl.run(prob, x0, run, sampling="continuous")
-            for rule in rules:
+            sigma0 = ctrl.model_decrease
+            for rule, sigma in [(r, sg) for r in rules for sg in sigmas]:
                 t = time.perf_counter()
                 ctrl.trigger = rule
+                ctrl.model_decrease = sigma0 if sigma is None else sigma
                 ev = ctrl.run(prob, x0, run)
                 P, per = best_period(ctrl, prob, x0, run, 1.01 * ev.cost)
                 ctrl.period = BarrierActorCritic().period
-                rows.append(dict(name=name, hold=hold, rule=rule, learn_events=lr.n_events,
+                rows.append(dict(name=name, hold=hold, rule=rule, sigma=ctrl.model_decrease,
+                                 learn_events=lr.n_events,
                                  learn_steps=lr.n_steps, events=ev.n_events, steps=ev.n_steps,
                                  min_iet=ev.min_inter_event_time, cost_e=ev.cost, period=P,
                                  samples=per.n_events if per else None,
@@ -201,6 +208,9 @@ def main(argv=None) -> int:
                     help="missions: override practical_fraction (0: no dead zone, the old behaviour)")
     ap.add_argument("--hold-peer", action="store_true",
                     help="missions: also run each with hold_predict: false (the hold's peer)")
+    ap.add_argument("--model-decrease", default=None,
+                    help="sub-problems: comma-separated model_decrease values to deploy with (the "
+                         "policy learned with the default); default: the default")
     ap.add_argument("--no-missions", action="store_true")
     ap.add_argument("--no-sub-problems", action="store_true")
     a = ap.parse_args(argv)
@@ -209,12 +219,14 @@ def main(argv=None) -> int:
     if not a.no_sub_problems:
         print(f"events vs periodic sampling at equal cost (deployed {a.run:g} s from x0 after "
               f"{a.learn:g} s of learning)\n")
-        print("| sub-problem | hold | rule | trigger events | periodic samples (period) | ratio | min iet [s] (dwell) "
+        print("| sub-problem | hold | rule (sigma) | trigger events | periodic samples (period) | ratio | min iet [s] (dwell) "
               "| cost trigger | cost periodic | cost continuous | events/steps |")
         print("|---|---|---|---|---|---|---|---|---|---|---|")
-        for r in sub_problem_rows(a.learn, a.run, rules, holds or ("reference", "state")):
+        sigmas = [float(v) for v in a.model_decrease.split(",")] if a.model_decrease else [None]
+        for r in sub_problem_rows(a.learn, a.run, rules, holds or ("reference", "state"), sigmas):
             ratio = r["events"] / r["samples"] if r["samples"] else math.nan
-            print(f"| {r['name']} | {r['hold']} | {r['rule']} | {r['events']} | {r['samples']} ({r['period']:.4g} s) | "
+            rule = r["rule"] if r["rule"] == "lipschitz" else f"{r['rule']} ({r['sigma']:g})"
+            print(f"| {r['name']} | {r['hold']} | {rule} | {r['events']} | {r['samples']} ({r['period']:.4g} s) | "
                   f"{ratio:.2f} | {r['min_iet']:.3g} ({r['dwell']:g}) | {r['cost_e']:.5g} | "
                   f"{r['cost_p']:.5g} | {r['cost_c']:.5g} | {r['events'] / r['steps']:.2f} |", flush=True)
     if a.no_missions:

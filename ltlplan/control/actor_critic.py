@@ -40,8 +40,10 @@ Conventions are those of ``controller-math.md`` (sections 2-5).  In short:
   the actor's unsaturated policy ``v`` over a ball around ``X_hat`` measured at each event
   (``lipschitz="auto"``), or when ``X`` leaves that ball; never earlier than ``min_dwell``
   after the previous event (events delayed by the dwell are counted and reported in ``notes``).
-  ``trigger="model"`` (and ``"auto"`` from an admissible start) instead fires when the held actor's
-  value stops decreasing by ``model_decrease * (e_s^T Q e_s + R(u_hat))`` under the held input;
+  ``trigger="model"`` (and ``"auto"`` from an admissible start) instead fires when the held
+  input's excess cost rate, the Bregman divergence ``D_R(u_hat, u(X))`` of the input cost
+  between the held input and the policy's input at the current state, exceeds
+  ``(1 - model_decrease) (e_s^T Q e_s + R(u_hat))`` (no ``L``);
   ``dynamic_theta`` filters either rule's slack (Girard's dynamic triggering); with a
   tolerance, ``practical_fraction`` sets a dead zone near the reference (entered where the
   model certifies that the zone's input keeps the state in it).  ``run(predict=PredictedHold(...))``
@@ -449,21 +451,24 @@ class BarrierActorCritic(ParamsMixin):
     trigger : "auto", "lipschitz" or "model"
         The event rule (README "How the trigger is derived").  ``"lipschitz"``: the static rule
         ``gamma1 L^2 ||X_hat - X||^2 <= (1 - beta^2) e_s^T Q e_s + R(u_hat)``.  ``"model"``: fire
-        when the held actor's value ``V_a = theta_u^T phi`` stops decreasing fast enough under
-        the held input, ``Vdot_a - gamma V_a > -sigma (e_s^T Q e_s + R(u_hat))``,
-        ``sigma = model_decrease`` (computed with the model; no ``L``) *and* the Lipschitz rule
-        has run out too (either certificate keeps the input, so it never samples earlier than
-        the static rule); where the absolute decrease already fails at the sample but the
-        continuous policy decreases ``V_a`` there, the relative certificate is used instead
-        (the held input keeps ``sigma`` of the continuous policy's decrease,
-        ``Vdot_a - gamma V_a <= sigma (Vdot_a - gamma V_a)|_{u(X)} < 0``), and where that fails
-        too, the Lipschitz rule alone until the next event.  ``"auto"`` (default): the model rule wherever the held actor
-        starts admissible (its value is a Lyapunov function): a learned policy (``run``) and
-        learning from the LQR warm start (or weights handed on from it); the Lipschitz rule
-        while learning from random or zero weights.
+        when the held input costs more than ``1 - sigma`` of its running cost above the policy
+        it holds, ``D_R(u_hat(t), u(X(t))) > (1 - sigma) (e_s^T Q e_s + R(u_hat(t)))``,
+        ``sigma = model_decrease``, with ``D_R(a, b) = R(a) - R(b) - grad R(b)^T (a - b)`` the
+        Bregman divergence of the input cost and ``u(X)`` the held actor's input at the current
+        state: for the value ``V`` of that policy, ``Vdot - gamma V = -(e_s^T Q e_s + R(u_hat))
+        + D_R`` exactly (README "How the trigger is derived", step 1), so the rule keeps ``Vdot
+        <= -sigma (e_s^T Q e_s + R(u_hat)) + gamma V``, and ``D_R`` is what holding costs per
+        unit time on top of the policy's own cost; no ``L``, no bound, and ``D_R = 0`` at the
+        sample.  ``"auto"`` (default): the model rule wherever the held actor starts
+        admissible (its value is a Lyapunov function): a learned policy (``run``) and learning
+        from the LQR warm start (or weights handed on from it); the Lipschitz rule while
+        learning from random or zero weights.
     model_decrease : float
         ``sigma`` in ``(0, 1)`` of the model rule: the share of the ideal decrease
-        ``e_s^T Q e_s + R(u_hat)`` the held input must keep.
+        ``e_s^T Q e_s + R(u_hat)`` the held input must keep (its excess cost rate stays below
+        ``1 - sigma`` of its running cost, so the cost is at most ``1/sigma`` of the continuous
+        policy's to first order).  Default 0.8 (README "How the trigger is derived": the fewest
+        events against periodic sampling at equal cost on the benchmark's sub-problems).
     dynamic_theta, dynamic_rate : float or None, float
         Dynamic triggering (Girard 2015): with ``dynamic_theta = theta`` the rule's slack ``S``
         (``>= 0`` where the static rule keeps the input) is filtered, ``eta' = -rate eta + S``,
@@ -640,7 +645,7 @@ class BarrierActorCritic(ParamsMixin):
                  known_weights: Any = None,
                  trigger: str = "auto", dynamic_theta: float | None = None,
                  dynamic_rate: float = 1.0, practical_fraction: float = 0.25,
-                 model_decrease: float = 0.99, hold: str = "reference",
+                 model_decrease: float = 0.8, hold: str = "reference",
                  warm_start_at: str = "auto", hold_predict: bool = True) -> None:
         self.Q = Q
         self.input_bound = input_bound
@@ -1293,12 +1298,10 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             "v_app": zero_m, "sigma": 1.0, "guard": False, "L": None, "rho2": math.inf,
             "ud": zero_m, "lam": lam, "u_c": zero_m, "R_c": 0.0, "qf": 0.0, "model": False,
             "ball": False, "t_a": t0, "e": np.zeros(k), "Pa": None, "Pc": None, "tH": math.inf,
-            "follow": False, "rel": False, "pred": None, "tP": math.inf}
+            "follow": False, "pred": None, "tP": math.inf, "r0": 1.0}
     # hold "reference" (Lunze & Lehmann 2010): only the sampled error e_k is held; the policy is
     # evaluated at X~(t) = [e_k; z_s(t)], the reference generated by the exosystem model
     hold_ref = (not continuous) and ctrl.hold == "reference"
-    n_fallback = [0]
-    n_relative = [0]
     # ---- Simplex (Seto et al. 1998): the LQR backup is applied until the learned actor is certified
     th_b = S.backup_weights()
     simplex = th_b is not None
@@ -1514,9 +1517,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             out[i_th] = 0.0
         out[i_J] = eQe + R_app
         if dyn_on:  # Girard's filter of the trigger's slack: eta' = -rate eta + slack
-            om_a = om if u_c is u_hat else omega_of(X, np.concatenate((F + G @ u_hat - zsd, zsd)))
             out[i_eta] = -dyn_rate * y[i_eta] + (
-                model_slack(X, e, F, G, zsd, z, om_a, R_hat, th) if held["model"] else slack(X, e, om_a, th, R_hat))
+                model_slack(X, z, t) if held["model"] else slack(X, e, R=R_hat))
         else:
             out[i_eta] = 0.0
         aux["u"], aux["u_hat"], aux["ec"] = u, u_hat, ec
@@ -1641,12 +1643,6 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         rho = pfrac * tol_f * smin
         return S.qmin * rho * rho
 
-    def lyap_w(th_c):
-        """Weights of the Lyapunov function the model trigger checks: the applied actor's value
-        ``V_a = theta^T phi`` (its greedy policy is the held actor's, or the Simplex backup's,
-        fixed between events) for the critic-basis actor, else the critic's ``V_hat``."""
-        return held["th_app"] if critic_actor else th_c
-
     def slack(X, e, om=None, th_c=None, R=None):
         """What the held input leaves of the decrease budget (``>= 0``: keep it).
 
@@ -1667,35 +1663,36 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         L2 = gamma1 * held["L"] * held["L"]
         return max(budget, L2 * floor) - L2 * float(d @ d)
 
-    def model_slack(X, e, F, G, zsd, z, om, R_h, th_c):
-        """The model rule's slack (``>= 0``: keep the input), one of its two certificates of the
-        decrease of the held value ``V_a = w^T phi`` (``a = w^T omega(X, u_hat) = Vdot_a -
-        gamma V_a`` under the held input):
-
-        * absolute (where the sample certifies it): ``-a - sigma (e^T Q e + R(u_hat))``;
-        * relative (where it does not, but the continuous policy decreases ``V_a`` at the
-          sample): ``min(sigma a_c - a, -a_c)`` with ``a_c = w^T omega(X, u(X))`` under the
-          held actor's continuous input at the current state (and ``u_d(z(t))``): the held input
-          keeps ``sigma`` of the decrease the continuous policy gives there (``a <= sigma a_c <
-          0``; the Lyapunov-derivative rule, Postoyan et al. 2015)."""
-        w = lyap_w(th_c)
-        a = float(w @ om)
-        if not held["rel"]:
-            return -a - sig2 * (eQe_of(e) + R_h)
-        th = held["th_app"]
-        v_x = v_tilde(X, th, held["Pa"])
-        ud = ud_of(z) if ff else zero_m
-        lv = lam_of(ud)
-        u_x = applied(v_x, ud, lv)
-        a_c = float(w @ omega_of(X, np.concatenate((F + G @ u_x - zsd, zsd))))
-        return min(sig2 * a_c - a, -a_c)
-
-    def model_slack_at(y):
-        """(model-rule slack, R(u_hat) now) at the state y."""
-        F, G, zsd, e, X, _ = plant_terms(y[i_s], y[i_z])
-        _, u_h, R_h, _, _, _, _ = held_live(X, y[i_z])
-        om = omega_of(X, np.concatenate((F + G @ u_h - zsd, zsd)))
-        return model_slack(X, e, F, G, zsd, y[i_z], om, R_h, y[i_th]), R_h
+    def model_slack(X, z, t):
+        """The model rule's slack (``>= 0``: keep the input):
+        ``(1 - sigma) (e^T Q e + R(u_hat)) - D_R(u_hat, u(X))``, with ``D_R`` the Bregman divergence
+        of the input cost ``R`` between the held input ``u_hat`` (generated now) and the held
+        actor's input ``u(X)`` at the current state: ``Vdot - gamma V = -(e^T Q e + R(u_hat)) +
+        D_R`` for the value ``V`` of the policy (README "How the trigger is derived", step 1), so
+        the rule keeps ``Vdot <= -sigma (e^T Q e + R(u_hat)) + gamma V`` and the cost of the held
+        input exceeds the continuous policy's by ``D_R`` per unit time."""
+        v_h, _, R_h, _, _, _, lv = held_live(X, z)
+        if ff and not held["follow"]:
+            # the sampled input u_d(z_k) + mu_k against the live feedforward: the held part is
+            # mu = u_hat - u_d(z(t)), measured in the live bound lambda - |u_d(z(t))|
+            ud = ud_of(z)
+            lv = lam_of(ud)
+            mu = held["u"] - ud
+            if lv is None:
+                v_h = mu
+            elif np.any(np.abs(mu) >= lv):
+                return -math.inf    # the held input is outside the live bound of mu
+            else:
+                v_h = lv * np.arctanh(mu / lv)
+            R_h = Rcost(v_h, lv)
+        v_x = v_tilde(X, held["th_app"], held["Pa"])
+        if explore is not None and held["sigma"] > 0.0:
+            w = held["sigma"] * explore(t)
+            v_h = v_h + w
+            v_x = v_x + w
+            R_h = Rcost(v_h, lv)
+        D = R_h - Rcost(v_x, lv) - 2.0 * gamma1 * float(v_x @ (sat(v_h, lv) - sat(v_x, lv)))
+        return (1.0 - sig2) * (eQe_of(X[:k]) + R_h) - max(D, 0.0)
 
     def sbar_max(y):
         sb = y[i_s] if allb else y[i_s][:kb]
@@ -1842,13 +1839,10 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         if held["ball"]:
             g_ = eQe_of(e) - held["qf"]     # the zero-error input until e leaves the ellipsoid
         elif held["model"]:
-            # either certificate keeps the input: the measured decrease of the held value, or
-            # the Lipschitz rule (so the model rule never samples earlier than the static one)
-            Sl, R_h = model_slack_at(y)
-            L2 = gamma1 * held["L"] * held["L"]
-            g_m = (-(y[i_eta] + dyn_theta * Sl) if dyn_on else -Sl) / L2
-            thr = (c1 * max(eQe_of(e), held["qf"]) + R_h) / L2
-            g_ = min(g_m, max(dd - max(thr, floor), out))
+            # the held input's excess cost rate D_R against (1 - sigma) of its running cost,
+            # scaled by the running cost at the sample (a positive time scale)
+            Sl = model_slack(X, y[i_z], t)
+            g_ = (-(y[i_eta] + dyn_theta * Sl) if dyn_on else -Sl) / held["r0"]
         elif dyn_on:
             L2 = gamma1 * held["L"] * held["L"]
             g_ = max(-(y[i_eta] + dyn_theta * slack(X, e, R=held_R(X, y))) / L2, out)
@@ -1905,7 +1899,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 pm = predict_from(t, y)
                 if pm is not None:
                     held["pred"], held["tP"], pm = pm
-                    held["model"] = held["rel"] = False
+                    held["model"] = False
             if sampling == "event" and held["pred"] is None:
                 held["qf"] = practical_floor(y)
                 # entered only where the model keeps the state in it under the zone's input
@@ -1925,17 +1919,14 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 v_c = Psi_a @ th_u
                 held["u_c"], held["R_c"] = applied(v_c, ud, lv), Rcost(v_c, lv)
             if sampling == "event" and not held["ball"] and held["pred"] is None:
-                # the model rule where the sample certifies the decrease, else the Lipschitz rule
+                # the model rule needs no L (D_R = 0 at the sample: its slack is
+                # (1 - sigma) (e^T Q e + R(u_hat)) > 0 there); the Lipschitz rule measures L
                 held["model"] = model
-                held["rel"] = False
-                if model and not model_slack_at(y)[0] > 0.0:
-                    held["rel"] = True   # the absolute decrease fails at the sample: the relative one
-                    n_relative[0] += 1
-                    if not model_slack_at(y)[0] > 0.0:
-                        held["model"] = held["rel"] = False
-                        n_relative[0] -= 1
-                        n_fallback[0] += 1
-                held["L"], held["rho2"], held["tH"] = lipschitz_at(t, X, X[:k], held["R"], th_a, y)
+                if model:
+                    held["L"], held["rho2"], held["tH"] = None, math.inf, math.inf
+                    held["r0"] = max(eQe_of(Xv[:k]) + held["R"], 1e-300)
+                else:
+                    held["L"], held["rho2"], held["tH"] = lipschitz_at(t, X, X[:k], held["R"], th_a, y)
             # safeguard: near a face, push back; exploration fades out before that
             v_app = v
             sig = 1.0
@@ -1979,8 +1970,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             ev_guard.append(bool(held["guard"]))
             ev_e.append(np.full(k, math.nan) if held["guard"] or not hold_ref else held["e"].copy())
             ev_rule.append("guard" if held["guard"] else "predict" if held["pred"] is not None else
-                           "zone" if held["ball"] else
-                           "relative" if held["rel"] else "model" if held["model"] else "lipschitz")
+                           "zone" if held["ball"] else "model" if held["model"] else "lipschitz")
 
     s_back = (s_guard - 2.0) if guard_on else 3.0
 
@@ -2282,13 +2272,6 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                      + (f"learned actor certified at t = {on[0]:.4g}" if on else
                         "the learned actor was never certified")
                      + (f", {len(simplex_log)} switches" if len(simplex_log) > 1 else ""))
-    if n_relative[0]:
-        notes.append(f"model trigger: at {n_relative[0]} samples the held value decreased by less than "
-                     "sigma (e^T Q e + R) under the policy; the relative rule (sigma of the continuous "
-                     "policy's decrease) was used until the next event")
-    if n_fallback[0]:
-        notes.append(f"model trigger: at {n_fallback[0]} samples the held value did not decrease "
-                     "under the policy; the Lipschitz rule was used until the next event")
     if n_guard[0]:
         notes.append(f"safeguard: {n_guard[0]} samples near a face (|s_i| >= {s_guard:g}) held the "
                      "push-back input instead of the actor's")

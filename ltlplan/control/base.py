@@ -304,12 +304,12 @@ class LearningResult:
         practical dead zone; ``nan`` rows where the safeguard or the zero-order hold holds
         ``held_input`` itself).
     event_rule : tuple of str (E,)
-        The rule in force from each event on: ``"lipschitz"``, ``"model"`` (the model rule, or
-        the Lipschitz rule, whichever keeps the input longer), ``"relative"`` (the model rule's
-        relative certificate, where the sample did not certify the absolute one), ``"zone"``
-        (the practical dead zone), ``"predict"`` (the model-based hold: the policy applied to
-        the model's prediction from the sample, certified to stay in the hold's set, see
-        ``predicted_margin``), ``"guard"`` (the safeguard); empty for other sampling.
+        The rule in force from each event on: ``"lipschitz"``, ``"model"`` (the model rule: the
+        held input's excess cost rate ``D_R`` against ``1 - model_decrease`` of its running
+        cost), ``"zone"`` (the practical dead zone), ``"predict"`` (the model-based hold: the
+        policy applied to the model's prediction from the sample, certified to stay in the
+        hold's set, see ``predicted_margin``), ``"guard"`` (the safeguard); empty for other
+        sampling.
     predicted_margin : ndarray (E,)
         For ``"predict"`` events: the smallest margin of the prediction to the hold's set
         (:class:`~ltlplan.control.PredictedHold`) over its horizon; the event fires before the

@@ -73,8 +73,10 @@ def test_the_pull_is_integrated_exactly_over_the_time_between_updates():
     th_c = np.array([13.0, 6.0, 7.0])
     th_u0 = np.array([10.0, 2.0, 9.0])
     for sampling, k in (("continuous", 0.7), ("event", 0.7), ("event", 3.0)):
+        # the static rule: it samples often enough here for several updates (the model rule
+        # holds the input for most of the 2 s, 2 events)
         ctrl = BarrierActorCritic(Q=10.0, critic_rate=0.0, actor_rate=1e-14, actor_pull=k, exploration=None,
-                                  sampling=sampling, backup="none")
+                                  sampling=sampling, backup="none", trigger="lipschitz")
         res = ctrl.learn(PROB, X0, 2.0, initial_weights=(th_c, th_u0))
         t_last = float(res.event_times[-1]) if sampling == "event" else float(res.t[-1])
         np.testing.assert_allclose(res.actor_weights, th_c + math.exp(-k * t_last) * (th_u0 - th_c),

@@ -454,99 +454,100 @@ def test_reference_at_the_face_ends_as_a_reported_safety_violation(tmp_path, cap
 
 
 # ---------------------------------------------------------------- 5. the model rule, the practical floor
-def _model_slacks(ctrl, prob, res, rule="model"):
-    """Per model-rule interval: the slack ``-(Vdot_a - gamma V_a) - sigma (e^T Q e + R(u_hat))``
-    (``rule="relative"``: ``min(sigma a_c - a, -a_c)``, ``a = Vdot_a - gamma V_a`` under the held
-    input, ``a_c`` under the continuous policy ``u(X)``) at the recorded points inside it,
-    recomputed in plain coordinates (x' = f + g u, s and z_s by central differences of the
-    barrier map), and whether the event ended on the surface."""
+def _model_slacks(ctrl, prob, res):
+    """Per model-rule interval: the slack ``(1 - sigma) (e^T Q e + R(u_hat)) - D_R(u_hat, u(X))``
+    at the recorded points inside it, recomputed in plain coordinates from the recorded run:
+    ``u_hat`` regenerated from the held error and the live reference (or the held input with the
+    zero-order hold), ``u(X)`` the held actor's input at the recorded state, ``D_R`` the Bregman
+    divergence of the saturated cost written out; and whether the event ended on the surface."""
     S = ctrl._S
     T = BarrierTransform(prob.safe_set, prob.system.n)
-    sysm, ref = prob.system, prob.reference
-    lam, g1, gamma, sig = ctrl.input_bound, ctrl.gamma1, ctrl.discount, ctrl.model_decrease
+    lam, g1, sig = ctrl.input_bound, ctrl.gamma1, ctrl.model_decrease
     Q = float(ctrl.Q)
-    h = 1e-6
-
-    def X_dot(x, z, u):
-        xd = sysm.f(x) + sysm.g(x) @ u
-        zd = ref.h(z)
-        sd = (T.to_s(x + h * xd) - T.to_s(x - h * xd)) / (2 * h)
-        zsd = (T.to_s(z + h * zd) - T.to_s(z - h * zd)) / (2 * h)
-        return np.r_[sd - zsd, zsd]
-
     out = []
     ev = res.event_times
     assert res.tracking == "paper"   # no feedforward here (u = lambda tanh(v / lambda))
     for j in range(len(ev) - 1):
-        if res.event_rule[j] != rule:
-            continue  # a Lipschitz-rule interval (the model rule failed at the sample), the guard
+        if res.event_rule[j] != "model":
+            continue  # the guard, the dead zone
         i0 = int(np.searchsorted(res.t, ev[j]))
         i1 = int(np.searchsorted(res.t, ev[j + 1]))
         # the applied actor: the Simplex backup's (LQR) weights while it is active, else the learned ones
         th = S.backup_weights() if res.backup_active.size and res.backup_active[j] else res.actor_history[i0]
-        v_hat = res.held_input[j]
-        u_hat = lam * np.tanh(v_hat / lam)
-        R = saturation_cost(v_hat, lam, g1)
-        sl, lr = [], []
-        L = res.lipschitz[j]
-        X0 = _X_of(prob, res.x[i0][None], res.z[i0][None])[0]
-        hold_ref = res.hold == "reference"
         Pk = S.basis.matrix(th)[:S.k]
+        e_k = _X_of(prob, res.x[i0][None], res.z[i0][None])[0][:S.k]
+        sl = []
         for i in range(i0, i1 + 1):
-            x, z = res.x[i], res.z[i]
-            X = _X_of(prob, x[None], z[None])[0]
-            if hold_ref:   # the held policy at the live reference, the gap in e alone
-                v_hat = _generated_v(ctrl, T, Pk, prob, X0[:S.k], res.t[i])
-                u_hat = lam * np.tanh(v_hat / lam)
-                R = saturation_cost(v_hat, lam, g1)
-                X0 = np.r_[X0[:S.k], X[S.k:]]
-            Xd = X_dot(x, z, u_hat)
-            V = lambda Y: float(th @ S.basis.phi(Y))  # noqa: E731
-            Vdot = (V(X + h * Xd) - V(X - h * Xd)) / (2 * h)
-            e = X[:S.k]
-            a = Vdot - gamma * V(X)
-            if rule == "relative":   # the continuous policy's decrease at X, independently
-                v_x = _generated_v(ctrl, T, Pk, prob, X[:S.k], res.t[i])
-                Xd_c = X_dot(x, z, lam * np.tanh(v_x / lam))
-                a_c = (V(X + h * Xd_c) - V(X - h * Xd_c)) / (2 * h) - gamma * V(X)
-                sl.append(min(sig * a_c - a, -a_c))
-            else:
-                sl.append(-a - sig * (Q * e @ e + R))
-            # the Lipschitz rule's slack (its other certificate), relative to its budget
-            budget = max((1 - ctrl.beta ** 2) * Q * e @ e + R, g1 * L ** 2 * ctrl.trigger_floor)
-            lr.append(1.0 - g1 * L ** 2 * np.sum((X - X0) ** 2) / budget)
-        out.append((np.asarray(sl), np.asarray(lr), ev[j + 1] - ev[j] > 1.01 * ctrl.min_dwell))
+            e = _X_of(prob, res.x[i][None], res.z[i][None])[0][:S.k]
+            v_hat = (_generated_v(ctrl, T, Pk, prob, e_k, res.t[i]) if res.hold == "reference"
+                     else res.held_input[j])
+            v_x = _generated_v(ctrl, T, Pk, prob, e, res.t[i])
+            R_hat, R_x = saturation_cost(v_hat, lam, g1), saturation_cost(v_x, lam, g1)
+            D = R_hat - R_x - 2 * g1 * v_x @ (lam * np.tanh(v_hat / lam) - lam * np.tanh(v_x / lam))
+            sl.append(((1 - sig) * (Q * e @ e + R_hat) - D) / (Q * e_k @ e_k + saturation_cost(
+                _generated_v(ctrl, T, Pk, prob, e_k, res.t[i0]), lam, g1)))
+        out.append((np.asarray(sl), ev[j + 1] - ev[j] > 1.01 * ctrl.min_dwell))
     return out
 
 
-@pytest.mark.parametrize("plant,rule", [("paper", "model"), ("van-der-pol", "relative")])
-def test_model_rule_keeps_the_decrease_and_fires_on_its_surface(plant, rule):
-    """A learned policy deployed with the model rule: on every model-rule interval, at every
-    recorded point, the held actor's value decreases by at least sigma (e^T Q e + R(u_hat))
-    (recomputed from the recorded run with the plant's f, g) or the Lipschitz rule still holds,
-    and the events sit where the model rule's slack has reached 0.  Where the sample did not
-    certify that (Van der Pol: the learned value's decrease under its own policy is below
-    sigma (e^T Q e + R) at many samples), the relative certificate: the held input keeps sigma of
-    the decrease the continuous policy gives at the current state."""
+@pytest.mark.parametrize("plant", ["paper", "van-der-pol"])
+def test_model_rule_keeps_the_excess_cost_rate_and_fires_on_its_surface(plant):
+    """A learned policy deployed with the model rule: on every interval, at every recorded point,
+    the held input's excess cost rate ``D_R(u_hat, u(X))`` is at most ``1 - sigma`` of its
+    running cost (recomputed from the recorded run, independently of the controller's code), and
+    every event the dwell did not delay sits where that slack has reached 0."""
     prob, x0, kw = PLANTS[plant]()
     ctrl = BarrierActorCritic(exploration=dict(amplitude=1.0, until=6.0), **kw)
     ctrl.learn(prob, x0, 10.0)
     run = ctrl.run(prob, x0, 10.0)
     assert run.stop_reason == "duration"
-    slacks = _model_slacks(ctrl, prob, run, rule)
+    slacks = _model_slacks(ctrl, prob, run)
     assert len(slacks) > 5
-    scale = max(float(np.abs(np.concatenate([s for s, _, _ in slacks])).max()), 1.0)
-    on_surface = 0
-    for sl, lr, by_rule in slacks:
-        kept = (sl[:-1] >= -1e-3 * scale) | (lr[:-1] >= -1e-4)
-        assert kept.all()                                # one certificate held between events
-        on_surface += by_rule and sl[-1] <= 1e-3 * scale
-    assert on_surface >= 0.5 * len(slacks)
-    # and it needs no more samples than the static rule on the same learned policy (fewer on
-    # the paper's plant; on Van der Pol the learned policy decides: equal counts seen)
+    on_surface = by_rule = 0
+    for sl, placed in slacks:
+        assert (sl[:-1] >= -1e-3).all()             # the rule held between events
+        by_rule += placed
+        on_surface += placed and abs(sl[-1]) <= 1e-3
+    assert by_rule >= 0.9 * len(slacks) and on_surface == by_rule
+    # and it needs fewer samples than the static rule on the same learned policy
     ctrl.trigger = "lipschitz"
     static = ctrl.run(prob, x0, 10.0)
-    assert run.n_events < static.n_events if plant == "paper" else run.n_events <= static.n_events
+    assert run.n_events < static.n_events
+
+
+def test_excess_cost_rate_of_a_held_input_is_the_bregman_divergence_on_an_lq_problem():
+    """Step 1 of the derivation, with the exact value ``x^T P x`` of a linear plant (discounted
+    Riccati equation, scipy) and its policy ``u = -K x``: for any held input ``u_hat``,
+    ``Vdot - gamma V = -(x^T Q x + R(u_hat)) + D_R(u_hat, u(x))`` with ``D_R = gamma1 |u_hat - u(x)|^2``
+    for the quadratic cost, so the run's discounted cost is ``V(x0)`` plus the discounted
+    integral of ``D_R`` (re-simulated with solve_ivp under a zero-order hold)."""
+    A = np.array([[0.0, 1.0], [-2.0, 0.5]])
+    B = np.array([[0.0], [1.0]])
+    Qm, g1, gamma = np.diag([3.0, 1.0]), 0.5, 0.2
+    P = scipy.linalg.solve_continuous_are(A - gamma / 2 * np.eye(2), B, Qm, g1 * np.eye(1))
+    K = B.T @ P / g1
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        x, u_hat = rng.normal(size=2), rng.normal(size=1)
+        lhs = 2 * x @ P @ (A @ x + B @ u_hat) - gamma * x @ P @ x
+        D = g1 * float(np.sum((u_hat + K @ x) ** 2))
+        assert lhs == pytest.approx(-(x @ Qm @ x + g1 * u_hat @ u_hat) + D, abs=1e-9)
+    # a sampled run: cost = V(x0) - e^{-gamma T} V(x_T) + int e^{-gamma t} D_R dt
+    x0, period, n = np.array([1.0, -0.5]), 0.3, 10
+
+    def f(t, y, u):
+        x = y[:2]
+        w = np.exp(-gamma * t)
+        return np.r_[A @ x + B @ u, w * (x @ Qm @ x + g1 * u @ u), w * g1 * np.sum((u + K @ x) ** 2)]
+
+    y = np.r_[x0, 0.0, 0.0]
+    for j in range(n):
+        u = -K @ y[:2]
+        y = scipy.integrate.solve_ivp(f, (j * period, (j + 1) * period), y, args=(u,),
+                                      rtol=1e-11, atol=1e-12).y[:, -1]
+    xT = y[:2]
+    assert y[3] > 0.01 * y[2]                      # holding costs something here
+    assert y[2] == pytest.approx(x0 @ P @ x0 - np.exp(-gamma * n * period) * xT @ P @ xT + y[3], rel=1e-7)
 
 
 # ---------------------------------------------------------------- 6. the reference hold
@@ -577,9 +578,10 @@ def test_reference_hold_needs_far_fewer_samples_on_a_moving_reference():
     assert ref.cost <= 1.05 * zoh.cost      # 12 events at +2.7 %, against 233
     assert ref.min_inter_event_time > 10 * ctrl.min_dwell        # placed by the trigger
     assert ref.tracking_error[ref.t > 3.0].max() < 0.01
+    cont = ctrl.run(prob, x0, 4.0, sampling="continuous")
     ctrl.period = 0.1
     per = ctrl.run(prob, x0, 4.0, sampling="periodic")
-    assert per.hold == "reference" and per.cost <= 1.02 * zoh.cost
+    assert per.hold == "reference" and per.cost <= 1.05 * cont.cost
     _check_replay(ctrl, prob, ref, 0.0, False, tol=1e-3)
     _check_replay(ctrl, prob, per, 0.0, False, tol=1e-3)
 
@@ -690,20 +692,21 @@ def test_predicted_hold_keeps_the_state_in_its_set_with_one_sample(hold):
     stays within the tolerance over the whole run, so the policy applied to that prediction is
     the input and no further sample is needed; the replay in x regenerates the same run.  (The
     plant's open loop is unstable: the 1e-6 differences of the plant's and the prediction's
-    solvers grow with it and leave the tube after about 4.7 s, an event the trigger locates.)"""
+    solvers grow with it, about 20 times per second, and leave the tube after about 4.7 s, an event
+    the trigger locates; how soon depends on the start: 3 s here.)"""
     from ltlplan.control import PredictedHold
 
     prob, x0, ctrl = _paper_circle()
     run0 = ctrl.run(prob, x0, 3.0)           # to a state near the circle
     ctrl.hold = hold                         # what the trigger holds does not matter here
     spec = PredictedHold(tolerance=0.5)
-    res = ctrl.run(prob, run0.x_final, 4.0, t0=run0.t_final, predict=spec)
+    res = ctrl.run(prob, run0.x_final, 3.0, t0=run0.t_final, predict=spec)
     assert res.event_rule == ("predict",) and res.n_events == 1
     margin = _hold_margin(res, prob, spec)
     assert margin.min() > 0.5 * res.predicted_margin[0] > 0
     # the replay is the model's closed loop from the sample: the tube bounds the distance to it
     _check_replay(ctrl, prob, res, run0.t_final, False, tol=0.5 * res.predicted_margin[0])
-    assert ctrl.run(prob, run0.x_final, 4.0, t0=run0.t_final).n_events > 5
+    assert ctrl.run(prob, run0.x_final, 3.0, t0=run0.t_final).n_events > 5
 
 
 def test_predicted_hold_samples_again_when_the_plant_leaves_the_prediction(monkeypatch):
