@@ -311,6 +311,52 @@ def _log_cosh(a: np.ndarray) -> np.ndarray:
     return a + np.log1p(np.exp(-2.0 * a)) - math.log(2.0)
 
 
+def _log_cosh_small(a: np.ndarray) -> np.ndarray:
+    """``log cosh a`` to full relative precision also for small ``|a|``
+    (``log1p(2 sinh^2(a/2))`` there; ``|a| + log1p(e^{-2|a|}) - log 2`` beyond)."""
+    a = np.abs(np.asarray(a, dtype=float))
+    small = a < 1.0
+    out = np.empty_like(a)
+    out[small] = np.log1p(2.0 * np.sinh(a[small] / 2.0) ** 2)
+    b = a[~small]
+    out[~small] = b + np.log1p(np.exp(-2.0 * b)) - math.log(2.0)
+    return out
+
+
+def excess_cost_rate(v_hat: np.ndarray, v: np.ndarray, lam: Any, gamma1: float) -> tuple[float, float]:
+    """``(D_R(u_hat, u), R(u_hat))`` for the inputs ``u_hat = lam tanh(v_hat / lam)`` and
+    ``u = lam tanh(v / lam)`` (``lam`` None, a number or one per input), with
+    ``D_R(a, b) = R(a) - R(b) - grad R(b)^T (a - b) >= 0`` the Bregman divergence of the
+    saturated input cost (:func:`saturation_cost`).
+
+    Written as ``2 gamma1 lam^2 sum(d tanh a_hat - log(cosh a_hat / cosh a))``, ``d = a_hat - a``,
+    ``a = v / lam``, with ``log(cosh(a + d) / cosh a) = log1p(2 sinh^2(d/2) + tanh(a) sinh d)``,
+    so both values are accurate relative to their own size when the inputs and their difference
+    are small (a difference of two ``R`` values loses everything there, near the reference).
+
+    >>> D, R = excess_cost_rate(np.array([1e-7]), np.array([0.0]), 3.0, 1.0)
+    >>> bool(abs(D / 1e-14 - 1) < 1e-6), bool(abs(R / 1e-14 - 1) < 1e-6)
+    (True, True)
+    """
+    v_hat = np.asarray(v_hat, dtype=float)
+    v = np.asarray(v, dtype=float)
+    if lam is None:
+        dv = v_hat - v
+        return gamma1 * float(dv @ dv), gamma1 * float(v_hat @ v_hat)
+    lv = np.broadcast_to(np.asarray(lam, dtype=float), v.shape)
+    a_h, a = v_hat / lv, v / lv
+    d = a_h - a
+    t_h = np.tanh(a_h)
+    near = np.abs(d) < 1.0
+    lc = np.empty_like(d)
+    lc[near] = np.log1p(2.0 * np.sinh(d[near] / 2.0) ** 2 + np.tanh(a[near]) * np.sinh(d[near]))
+    lc[~near] = _log_cosh_small(a_h[~near]) - _log_cosh_small(a[~near])
+    w = 2.0 * gamma1 * lv * lv
+    D = float(np.sum(w * (d * t_h - lc)))
+    R = float(np.sum(w * (a_h * t_h - _log_cosh_small(a_h))))
+    return max(D, 0.0), R
+
+
 def saturation_cost(v: np.ndarray, lam: float | None, gamma1: float) -> float:
     """``R(u)`` for ``u = lambda tanh(v / lambda)`` (``lam=None``: ``gamma1 v^T v``).
 
@@ -458,8 +504,9 @@ class BarrierActorCritic(ParamsMixin):
         state: for the value ``V`` of that policy, ``Vdot - gamma V = -(e_s^T Q e_s + R(u_hat))
         + D_R`` exactly (README "How the trigger is derived", step 1), so the rule keeps ``Vdot
         <= -sigma (e_s^T Q e_s + R(u_hat)) + gamma V``, and ``D_R`` is what holding costs per
-        unit time on top of the policy's own cost; no ``L``, no bound, and ``D_R = 0`` at the
-        sample.  ``"auto"`` (default): the model rule wherever the held actor starts
+        unit time on top of the policy's own cost (:func:`excess_cost_rate`); no ``L``, no
+        bound, and ``D_R = 0`` at the sample; a gap ``||e_s - e_k||^2 <= trigger_floor`` keeps
+        the input (the floor of the Lipschitz rule).  ``"auto"`` (default): the model rule wherever the held actor starts
         admissible (its value is a Lyapunov function): a learned policy (``run``) and learning
         from the LQR warm start (or weights handed on from it); the Lipschitz rule while
         learning from random or zero weights.
@@ -1235,6 +1282,9 @@ def _dense_x(stepper: DormandPrince, T, i_s: slice, t_prev: float, t: float):
     return fn
 
 
+_DBG = False
+
+
 def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.ndarray,
               th_u0: np.ndarray, *, learning: bool, explore, explore_off: float | None,
               monitor: Monitor | None, predict: PredictedHold | None = None) -> LearningResult:
@@ -1671,11 +1721,12 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         D_R`` for the value ``V`` of the policy (README "How the trigger is derived", step 1), so
         the rule keeps ``Vdot <= -sigma (e^T Q e + R(u_hat)) + gamma V`` and the cost of the held
         input exceeds the continuous policy's by ``D_R`` per unit time."""
-        v_h, _, R_h, _, _, _, lv = held_live(X, z)
-        if ff and not held["follow"]:
-            # the sampled input u_d(z_k) + mu_k against the live feedforward: the held part is
-            # mu = u_hat - u_d(z(t)), measured in the live bound lambda - |u_d(z(t))|
-            ud = ud_of(z)
+        v_h, _, _, _, _, _, lv = held_live(X, z)
+        ud = ud_of(z) if ff and not held["follow"] else None
+        if ud is not None and not np.array_equal(ud, held["ud"]):
+            # the sampled input u_d(z_k) + mu_k against the live feedforward (the zero-order
+            # hold of a moving reference): the held part is mu = u_hat - u_d(z(t)), measured in
+            # the live bound lambda - |u_d(z(t))|
             lv = lam_of(ud)
             mu = held["u"] - ud
             if lv is None:
@@ -1684,15 +1735,13 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 return -math.inf    # the held input is outside the live bound of mu
             else:
                 v_h = lv * np.arctanh(mu / lv)
-            R_h = Rcost(v_h, lv)
         v_x = v_tilde(X, held["th_app"], held["Pa"])
         if explore is not None and held["sigma"] > 0.0:
             w = held["sigma"] * explore(t)
             v_h = v_h + w
             v_x = v_x + w
-            R_h = Rcost(v_h, lv)
-        D = R_h - Rcost(v_x, lv) - 2.0 * gamma1 * float(v_x @ (sat(v_h, lv) - sat(v_x, lv)))
-        return (1.0 - sig2) * (eQe_of(X[:k]) + R_h) - max(D, 0.0)
+        D, R_h = excess_cost_rate(v_h, v_x, lv, gamma1)
+        return (1.0 - sig2) * (eQe_of(X[:k]) + R_h) - D
 
     def sbar_max(y):
         sb = y[i_s] if allb else y[i_s][:kb]
@@ -1843,6 +1892,9 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             # scaled by the running cost at the sample (a positive time scale)
             Sl = model_slack(X, y[i_z], t)
             g_ = (-(y[i_eta] + dyn_theta * Sl) if dyn_on else -Sl) / held["r0"]
+            # the floor (as the Lipschitz rule's): a gap below sqrt(trigger_floor) keeps the
+            # input, so the rule does not chase the solver's noise once the error is at atol
+            g_ = min(g_, dd - floor)
         elif dyn_on:
             L2 = gamma1 * held["L"] * held["L"]
             g_ = max(-(y[i_eta] + dyn_theta * slack(X, e, R=held_R(X, y))) / L2, out)
@@ -1925,6 +1977,9 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 if model:
                     held["L"], held["rho2"], held["tH"] = None, math.inf, math.inf
                     held["r0"] = max(eQe_of(Xv[:k]) + held["R"], 1e-300)
+                    if _DBG and len(events) < 40:
+                        _v_h = held_live(X, y[i_z])[0]
+                        print("DBG", t, model_slack(X, y[i_z], t) / held["r0"], held["r0"], _v_h, v_tilde(X, held["th_app"], held["Pa"]), held["mode"], held["follow"], ff)
                 else:
                     held["L"], held["rho2"], held["tH"] = lipschitz_at(t, X, X[:k], held["R"], th_a, y)
             # safeguard: near a face, push back; exploration fades out before that

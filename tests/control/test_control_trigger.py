@@ -21,7 +21,7 @@ import scipy.integrate
 import scipy.linalg
 
 from ltlplan.control import TrackingProblem
-from ltlplan.control.actor_critic import BarrierActorCritic, Exploration, saturation_cost
+from ltlplan.control.actor_critic import BarrierActorCritic, Exploration, excess_cost_rate, saturation_cost
 from ltlplan.control.barrier import BarrierTransform
 from ltlplan.control.feedforward import FeedforwardDynamics
 from ltlplan.control.trigger import bregman_bound_holds, local_lipschitz, trigger_threshold
@@ -513,6 +513,52 @@ def test_model_rule_keeps_the_excess_cost_rate_and_fires_on_its_surface(plant):
     ctrl.trigger = "lipschitz"
     static = ctrl.run(prob, x0, 10.0)
     assert run.n_events < static.n_events
+
+
+def test_excess_cost_rate_is_the_bregman_divergence_to_full_precision():
+    """``excess_cost_rate`` equals ``R(u_hat) - R(u) - grad R(u)^T (u_hat - u)`` written out (where
+    that difference is accurate) and keeps its relative precision near the reference, where the
+    difference of two ``R`` values is rounding noise: there it is ``gamma1 |v_hat - v|^2`` (the
+    curvature of ``R`` is ``2 gamma1`` at 0)."""
+    rng = np.random.default_rng(11)
+    for lam in (0.5, 3.0, None):
+        for _ in range(200):
+            m = int(rng.integers(1, 3))
+            v_hat, v = rng.normal(size=m) * 2, rng.normal(size=m) * 2
+            D, R = excess_cost_rate(v_hat, v, lam, 1.3)
+            u = (lambda w: w) if lam is None else (lambda w: lam * np.tanh(w / lam))  # noqa: E731
+            D_direct = (saturation_cost(v_hat, lam, 1.3) - saturation_cost(v, lam, 1.3)
+                        - 2 * 1.3 * v @ (u(v_hat) - u(v)))
+            assert D == pytest.approx(D_direct, abs=1e-10) and D >= 0
+            assert R == pytest.approx(saturation_cost(v_hat, lam, 1.3), abs=1e-10)
+    for size in (1e-3, 1e-6, 1e-9):
+        v_hat, v = np.array([1.0, -0.5]) * size, np.array([0.4, 0.2]) * size
+        D, R = excess_cost_rate(v_hat, v, 3.0, 1.3)
+        assert D == pytest.approx(1.3 * np.sum((v_hat - v) ** 2), rel=1e-6)
+        assert R == pytest.approx(1.3 * np.sum(v_hat ** 2), rel=1e-6)
+        naive = (saturation_cost(v_hat, 3.0, 1.3) - saturation_cost(v, 3.0, 1.3)
+                 - 2 * 1.3 * v @ (3.0 * np.tanh(v_hat / 3.0) - 3.0 * np.tanh(v / 3.0)))
+        if size == 1e-9:   # what the rule saw before: noise of the size of the value itself
+            assert abs(naive - D) > 0.1 * D
+
+
+def test_model_rule_does_not_chase_the_tail_of_an_exactly_tracked_reference():
+    """A pendulum tracking a sinusoid it can follow exactly (feedforward): the error falls to
+    the solver's tolerance, where the relative rule's budget and ``D_R`` are both noise; the
+    floor (as the Lipschitz rule's) keeps the input there (measured before: 114 events, the
+    shortest 2.7 ms apart, and 1,639 in 30 s from the bottom with the naive difference of R)."""
+    pend = ControlAffine(lambda x: np.stack([x[..., 1], -np.sin(x[..., 0]) - 0.2 * x[..., 1]], axis=-1),
+                         lambda x: np.broadcast_to(np.array([[0.0], [1.0]]), x.shape[:-1] + (2, 1)).copy(),
+                         ["th", "om"], ["u"])
+    prob = TrackingProblem(pend, Reference.linear([[0.0, 1.0], [-1.0, 0.0]], [0.0, 0.5]),
+                           Polytope.box([-4, -4], [4, 4]))
+    ctrl = BarrierActorCritic(Q=10.0)
+    ctrl.learn(prob, np.array([0.5, 0.0]), 10.0)
+    run = ctrl.run(prob, np.array([0.5, 0.0]), 20.0)
+    assert run.tracking == "feedforward" and set(run.event_rule) == {"model"}
+    # the tail: the error stays in the floor's ball (|e - e_k| <= sqrt(trigger_floor) ~ 3e-4)
+    assert run.tracking_error[run.t > 15].max() < 1e-3
+    assert run.min_inter_event_time > 20 * ctrl.min_dwell and run.n_events < 25
 
 
 def test_excess_cost_rate_of_a_held_input_is_the_bregman_divergence_on_an_lq_problem():
