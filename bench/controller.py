@@ -33,9 +33,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ltlplan.control import TrackingProblem
-from ltlplan.control.actor_critic import BarrierActorCritic, Exploration
-from ltlplan.systems import Polytope, Reference, get_model
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))     # run from a checkout: ltlplan is not installed
+
+from ltlplan.control import TrackingProblem  # noqa: E402
+from ltlplan.control.actor_critic import BarrierActorCritic, Exploration  # noqa: E402
+from ltlplan.systems import Polytope, Reference, get_model  # noqa: E402
 
 # the paper's set-up: its normalised-gradient critic law (the equations the plain loop writes out;
 # the controller's default law is the extrapolation law, timed in a row of its own), everything
