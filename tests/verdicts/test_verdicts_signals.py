@@ -137,9 +137,12 @@ specification:
   cosafe: F p
 controller:
   name: barrier-actor-critic
-  params: {Q: 10}
+  params: {Q: 10, trigger: lipschitz}
 simulation: {stage_time: 5, total_time: 10, hold_time: 1, horizon: 10}
 """
+# (the static rule samples several times before x1' = x1^3 escapes at t = 0.5; the model rule,
+# which samples only when holding costs more than the policy, holds its first sample: x1 is not
+# actuated, so the policy's input hardly changes)
 
 
 def test_diverged_stage_keeps_inputs_events_and_statistics(tmp_path):
