@@ -16,6 +16,13 @@ sampling, the defaults), then the learned policy is deployed from ``x0`` for ``-
 * continuous (a sample every solver step): the cost floor.
 
 Costs are the undiscounted ``int (e_s^T Q e_s + R(u)) dt`` of the deployed run.
+
+``--hold-model-error 0,0.01,0.1,0.3,1`` (seconds): the model-based hold (``PredictedHold``) of
+the paper example (its circle) and of regulation (its second point) with a wrong model in the
+prediction only (its f, then its g, scaled by ``1 + err``; the plant stays exact; a patch of
+``solve_ivp`` as in the tests, the library is unchanged): hold events / solver steps, the
+shortest inter-event time, the smallest margin to the hold's set at the recorded steps (plain
+x) and whether the set was kept.
 """
 
 from __future__ import annotations
@@ -191,6 +198,94 @@ def mission_rows(rules, practical_fraction=None, holds=("reference",), hold_peer
     return rows
 
 
+def _wrong_prediction(kind: str, err: float):
+    """A ``scipy.integrate.solve_ivp`` whose model-based-hold predictions use a wrong model.
+
+    Only the hold's prediction is changed (the controller's closed-loop right-hand side
+    ``prhs``, recognised by name; the plant, the zone's certificate and everything else keep the
+    exact model), as in tests/control/test_control_trigger.py: ``"drift"`` adds ``err * f(x)``
+    to the prediction's dynamics (its f scaled by ``1 + err``), ``"gain"`` scales its g by
+    ``1 + err``.  Both are linear in f resp. g in every coordinate system of the controller,
+    so they are applied to its ``F, G`` (from the closure's ``plant_terms``)."""
+    import scipy.integrate
+
+    real = scipy.integrate.solve_ivp
+
+    def solve_ivp(fun, span, y0, *args, **kw):
+        if err == 0.0 or getattr(fun, "__name__", "") != "prhs":
+            return real(fun, span, y0, *args, **kw)
+        solve_ivp.patched += 1  # type: ignore[attr-defined]
+        free = dict(zip(fun.__code__.co_freevars, (c.cell_contents for c in fun.__closure__)))
+        k, plant_terms = free["k"], free["plant_terms"]
+
+        def wrong(t, w):
+            d = fun(t, w)
+            F = plant_terms(w[:k], w[k:])[0]
+            extra = F if kind == "drift" else d[:k] - F          # err f, or err g u
+            return np.concatenate((d[:k] + err * extra, d[k:]))
+        return real(wrong, span, y0, *args, **kw)
+    solve_ivp.patched = 0  # type: ignore[attr-defined]
+    return solve_ivp
+
+
+def hold_situations():
+    """name -> (problem with the hold's tolerance, controller parameters, learn from, approach
+    from, approach time, hold tolerance): the paper example's hold on its circle (as the test
+    does) and regulation's hold at its second point (missions/regulation.yaml: eps 0.2, box 5,
+    Q 100; learned from the first point)."""
+    circle = [[0.0, 0.5], [-0.5, 0.0]]
+    box30, box5 = Polytope.box([-30, -30], [30, 30]), Polytope.box([-5, -5], [5, 5])
+    return {
+        "paper example (circle, eps 0.6)": (
+            TrackingProblem(get_model("paper"), Reference.linear(circle, [0.0, 0.5]), box30, tolerance=0.6),
+            dict(Q=800.0), np.array([1.0, -1.0]), 3.0, 0.6),
+        "regulation (to (-1, -1), eps 0.2)": (
+            TrackingProblem(get_model("paper"), Reference.constant([-1.0, -1.0]), box5, tolerance=0.2),
+            dict(Q=100.0), np.array([1.0, 1.0]), 10.0, 0.2),
+    }
+
+
+def hold_model_error_rows(errors, learn: float = 10.0, hold: float = 5.0, kinds=("drift", "gain"),
+                          situations=None):
+    """The model-based hold (PredictedHold) with a wrong prediction model: per situation, kind
+    and error, hold events / solver steps, the minimum inter-event time, the minimum margin to
+    the hold's set over the recorded trajectory (plain x) and whether the set was kept."""
+    import scipy.integrate
+
+    from ltlplan.control import PredictedHold
+
+    rows = []
+    real = scipy.integrate.solve_ivp
+    for name, (prob, kw, x0, approach, tol) in hold_situations().items():
+        if situations is not None and name not in situations:
+            continue
+        ctrl = BarrierActorCritic(**kw)
+        ctrl.learn(prob, x0, learn)
+        run0 = ctrl.run(prob, x0, approach)
+        spec = PredictedHold(tolerance=tol)
+        for kind in kinds:
+            for err in errors:
+                if err == 0.0 and kind != kinds[0]:
+                    continue
+                wrong = _wrong_prediction(kind, err)
+                scipy.integrate.solve_ivp = wrong
+                try:
+                    res = ctrl.run(prob, run0.x_final, hold, t0=run0.t_final, predict=spec)
+                finally:
+                    scipy.integrate.solve_ivp = real
+                if err != 0.0 and not wrong.patched:  # type: ignore[attr-defined]
+                    raise RuntimeError("bench/events.py: the hold's prediction (the controller's "
+                                       "'prhs') was not found, so no model error was applied")
+                m = np.minimum(tol - np.linalg.norm(res.x - res.z, axis=1),
+                               np.asarray(prob.safe_set.margin(res.x), dtype=float).reshape(-1))
+                rows.append(dict(name=name, kind="-" if err == 0.0 else kind, err=err,
+                                 events=res.n_events, steps=res.n_steps,
+                                 min_iet=res.min_inter_event_time, margin=float(m.min()), tol=tol,
+                                 rules=sorted(set(res.event_rule)), kept=bool(m.min() > 0),
+                                 stop=res.stop_reason))
+    return rows
+
+
 def _frac(p):
     return "-" if p is None else f"{p[0]}/{p[1]} = {p[0] / p[1]:.2f}"
 
@@ -211,11 +306,27 @@ def main(argv=None) -> int:
     ap.add_argument("--model-decrease", default=None,
                     help="sub-problems: comma-separated model_decrease values to deploy with (the "
                          "policy learned with the default); default: the default")
+    ap.add_argument("--hold-model-error", default=None,
+                    help="comma-separated relative model errors (e.g. 0,0.01,0.03,0.1): the "
+                         "model-based hold with its prediction's f, then g, scaled by 1 + err "
+                         "(the paper example's and regulation's hold); printed first")
     ap.add_argument("--no-missions", action="store_true")
     ap.add_argument("--no-sub-problems", action="store_true")
     a = ap.parse_args(argv)
     rules = [r.strip() for r in a.rules.split(",") if r.strip()]
     holds = [h.strip() for h in a.holds.split(",") if h.strip()] if a.holds else None
+    if a.hold_model_error:
+        errors = [float(v) for v in a.hold_model_error.split(",") if v.strip()]
+        print("the model-based hold with a wrong model: its prediction's f (drift) or g (gain) "
+              "scaled by 1 + err; the plant is exact (10 s learned, 5 s hold)\n")
+        print("| hold | error | hold events/steps | min iet [s] | min margin (x) / eps | set kept | rules |")
+        print("|---|---|---|---|---|---|---|")
+        for r in hold_model_error_rows(errors):
+            err = "0 (exact)" if r["err"] == 0.0 else f"{r['kind']} {r['err']:g}"
+            iet = f"{r['min_iet']:.3g}" if math.isfinite(r["min_iet"]) else "-"
+            print(f"| {r['name']} | {err} | {_frac((r['events'], r['steps']))} | {iet} | "
+                  f"{r['margin']:.3f} / {r['tol']:g} | {r['kept']} | {','.join(r['rules'])} |", flush=True)
+        print()
     if not a.no_sub_problems:
         print(f"events vs periodic sampling at equal cost (deployed {a.run:g} s from x0 after "
               f"{a.learn:g} s of learning)\n")
