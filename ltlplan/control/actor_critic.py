@@ -951,17 +951,24 @@ class BarrierActorCritic(ParamsMixin):
 
     def run(self, problem: TrackingProblem, x0: np.ndarray, duration: float, t0: float = 0.0, *,
             monitor: Monitor | None = None, sampling: str | None = None,
-            predict: PredictedHold | None = None) -> LearningResult:
+            predict: PredictedHold | None = None, warm_start: bool = False) -> LearningResult:
         """Deploy the learned policy (no learning, no exploration) with the configured sampling
         (or ``sampling`` to override it, e.g. ``"continuous"`` for comparison).
+
+        ``warm_start=True`` deploys the LQR warm start of ``init: lqr`` instead, without any
+        learning: for a run before (or instead of) ``learn``, e.g. a mission whose hold phase
+        starts at acceptance with no stage before it.
 
         ``predict`` (event sampling only): the model-based hold of :class:`PredictedHold`
         (a mission's hold phase): where the model certifies that the policy applied to its
         prediction keeps the state in that set, the input between samples is generated from
         the prediction and a sample is taken only when the measured state leaves a tube around it
         (events with rule ``"predict"``)."""
-        if not hasattr(self, "critic_weights_"):
-            raise ControllerError("run() needs learned weights: call learn() first")
+        if warm_start and self.init != "lqr":
+            raise ControllerError(f"run(warm_start=True) deploys the LQR warm start; init is {self.init!r} "
+                                  "(use init: lqr, or call learn() first)")
+        if not warm_start and not hasattr(self, "critic_weights_"):
+            raise ControllerError("run() needs learned weights: call learn() first (or warm_start=True)")
         if predict is not None:
             if not isinstance(predict, PredictedHold):
                 raise ControllerError(f"predict must be a PredictedHold or None, got {type(predict).__name__}")
@@ -970,7 +977,8 @@ class BarrierActorCritic(ParamsMixin):
         x0 = np.asarray(x0, dtype=float)
         problem.validate(x0, t0, duration)
         S.check_feedforward(float(t0), float(duration))
-        th_c, th_u = S.initial_weights((self.critic_weights_, self.actor_weights_), x0, t0)
+        given = None if warm_start else (self.critic_weights_, self.actor_weights_)
+        th_c, th_u = S.initial_weights(given, x0, t0)
         res = _simulate(S, x0, float(t0), float(duration), th_c, th_u, learning=False,
                         explore=None, explore_off=None, monitor=monitor, predict=predict)
         self._store(S, res)

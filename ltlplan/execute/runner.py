@@ -296,7 +296,8 @@ class _Runner:
 
     # -------------------------------------------------------------- segments
     def run_segment(self, stage, phase: str, duration: float, ctrl, *, learning: bool,
-                    warm: tuple[np.ndarray, np.ndarray] | None, predict=None):
+                    warm: tuple[np.ndarray, np.ndarray] | None, predict=None,
+                    warm_start: bool = False):
         index = len(self.segments) + 1
         t0 = self.t
         mon = _Monitor(self, index, phase, stage, t0, duration)
@@ -314,6 +315,8 @@ class _Runner:
                 result = ctrl.learn(problem, self.x.copy(), duration, t0=t0, **kwargs)
             else:
                 kw: dict[str, Any] = {"predict": predict} if predict is not None else {}
+                if warm_start:
+                    kw["warm_start"] = True
                 result = ctrl.run(problem, self.x.copy(), duration, t0=t0, monitor=mon, **kw)
         except ControllerDivergedError as exc:
             outcome = "diverged"
@@ -797,11 +800,15 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
         if sim.hold_time > 0:
             hold_stage = last_seg.stage if last_seg is not None else _hold_stage(runner, plan)
             ctrl = last_ctrl
-            learning = False
+            learning = deploy_warm = False
             if ctrl is None:
-                ctrl, learning = _build_controller(mission), True
+                # no stage ran (the first letter accepted): deploy the LQR warm start where the
+                # controller can (the model-based hold needs a deployed run), else learn
+                ctrl = _build_controller(mission)
+                deploy_warm = _can_deploy_warm_start(ctrl)
+                learning = not deploy_warm
             seg = runner.run_segment(hold_stage, "hold", float(sim.hold_time), ctrl,
-                                     learning=learning, warm=None,
+                                     learning=learning, warm=None, warm_start=deploy_warm,
                                      predict=None if learning or not getattr(ctrl, "hold_predict", False)
                                      else _hold_prediction(hold_stage, mission, ctrl))
             if seg.outcome == "violation":
@@ -870,6 +877,19 @@ def _holding_hint(runner, stage, t: float) -> str:
 def _simulated_time(runner) -> float:
     """Simulated time covered by the segments (the time the safe part was checked over)."""
     return float(sum(seg.t_final - seg.t0 for seg in runner.segments))
+
+
+def _can_deploy_warm_start(ctrl) -> bool:
+    """Whether ``ctrl.run(..., warm_start=True)`` deploys a warm start without learning (the
+    barrier actor-critic with ``init: lqr``)."""
+    import inspect
+
+    try:
+        if "warm_start" not in inspect.signature(ctrl.run).parameters:
+            return False
+    except (TypeError, ValueError):
+        return False
+    return getattr(ctrl, "init", None) == "lqr"
 
 
 def _hold_prediction(stage, mission, ctrl):

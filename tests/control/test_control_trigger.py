@@ -21,6 +21,7 @@ import scipy.integrate
 import scipy.linalg
 
 from ltlplan.control import TrackingProblem
+from ltlplan.errors import ControllerError
 from ltlplan.control.actor_critic import BarrierActorCritic, Exploration, excess_cost_rate, saturation_cost
 from ltlplan.control.barrier import BarrierTransform
 from ltlplan.control.feedforward import FeedforwardDynamics
@@ -820,3 +821,19 @@ def test_predicted_hold_bad_input():
                      (PredictedHold(horizon=0.0), "horizon"), ("yes", "PredictedHold or None")):
         with pytest.raises(ControllerError, match=msg):
             ctrl.run(prob, x0, 1.0, predict=bad)
+
+
+def test_run_with_warm_start_deploys_the_lqr_warm_start_without_learning():
+    """``run(warm_start=True)`` before any ``learn``: the weights are the LQR warm start that
+    ``learn`` would start from, they do not move during the run, and it is a deployed run (the
+    model rule); other inits and a run without either are refused."""
+    prob, x0, kw = PLANTS["paper"]()
+    lr = BarrierActorCritic(**kw).learn(prob, x0, 0.5)
+    res = BarrierActorCritic(**kw).run(prob, x0, 2.0, warm_start=True)
+    assert res.stop_reason == "duration" and res.n_events >= 1
+    assert np.allclose(res.actor_history, lr.actor_history[0]) and np.allclose(res.critic_history, lr.critic_history[0])
+    assert set(res.event_rule) <= {"model", "zone"}
+    with pytest.raises(ControllerError, match="warm start; init is 'random'"):
+        BarrierActorCritic(**kw, init="random").run(prob, x0, 1.0, warm_start=True)
+    with pytest.raises(ControllerError, match="call learn"):
+        BarrierActorCritic(**kw).run(prob, x0, 1.0)

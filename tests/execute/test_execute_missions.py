@@ -96,3 +96,16 @@ def test_face_of_a_planned_corridor_is_not_reported_as_a_region_violation(tmp_pa
     trace = read_trace_csv(out / "trace.csv")
     x_last = np.array([trace["x_px"][-1], trace["x_py"][-1]])
     assert np.all(np.abs(x_last) < 5 - 0.5)
+
+
+def test_a_hold_from_acceptance_deploys_the_warm_start_with_the_model_based_hold(tmp_path):
+    """No stage ran (the first letter accepted F p1): the hold deploys the LQR warm start, not a
+    learning run, so the model-based hold applies (one sample where its prediction is certified;
+    <= 10 % of the hold's solver steps) and the state stays in the safe set."""
+    code, rep, out = _run("accepted_at_start", tmp_path, "--no-plots")
+    assert code == 0 and rep["satisfied"] is True
+    assert [s["phase"] for s in rep["stages"]] == ["hold"]
+    hold = rep["stages"][0]
+    assert hold["outcome"] == "held"
+    assert hold["events"] <= 0.1 * hold["solver_steps"]
+    assert hold["min_safety_margin"] > 0
