@@ -879,17 +879,20 @@ def _simulated_time(runner) -> float:
     return float(sum(seg.t_final - seg.t0 for seg in runner.segments))
 
 
-def _can_deploy_warm_start(ctrl) -> bool:
-    """Whether ``ctrl.run(..., warm_start=True)`` deploys a warm start without learning (the
-    barrier actor-critic with ``init: lqr``)."""
+def _run_takes(ctrl, name: str) -> bool:
+    """Whether the controller's ``run`` has the keyword ``name`` (third-party controllers may not)."""
     import inspect
 
     try:
-        if "warm_start" not in inspect.signature(ctrl.run).parameters:
-            return False
+        return name in inspect.signature(ctrl.run).parameters
     except (TypeError, ValueError):
         return False
-    return getattr(ctrl, "init", None) == "lqr"
+
+
+def _can_deploy_warm_start(ctrl) -> bool:
+    """Whether ``ctrl.run(..., warm_start=True)`` deploys a warm start without learning (the
+    barrier actor-critic with ``init: lqr``)."""
+    return _run_takes(ctrl, "warm_start") and getattr(ctrl, "init", None) == "lqr"
 
 
 def _hold_prediction(stage, mission, ctrl):
@@ -897,15 +900,10 @@ def _hold_prediction(stage, mission, ctrl):
     (:class:`~ltlplan.control.PredictedHold`): the goal's tolerance on the states its tracking
     predicate names, or the goal's region (the safe set always; the controller adds it); None
     for a controller whose ``run`` has no ``predict`` option."""
-    import inspect
-
     from ..control import PredictedHold
     from .stats import goal_predicate
 
-    try:
-        if "predict" not in inspect.signature(ctrl.run).parameters:
-            return None
-    except (TypeError, ValueError):
+    if not _run_takes(ctrl, "predict"):
         return None
     n = mission.system.n
     p = goal_predicate(stage, mission)
