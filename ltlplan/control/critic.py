@@ -338,7 +338,11 @@ class CriticEngine:
 
     # -------------------------------------------------------------- points
     def points(self, X: np.ndarray) -> np.ndarray:
-        """The extrapolation points around ``X``: ``(N, 2k)``, inside the safe set."""
+        """The extrapolation points around ``X``: ``(N, 2k)``, inside the safe set.
+
+        With more rows than states (``k > n``) the points whose coordinates have no state in
+        the set are dropped; where that drops all of them (``X`` at a face), ``X`` itself is the
+        one point, so every consumer (critic law, actor step, diagnostics) has a point to use."""
         S, k = self.S, self.k
         P = X[None, :] + self.offsets
         if S.T.identity:
@@ -350,6 +354,8 @@ class CriticEngine:
             bad = ~(np.all(np.isfinite(s), axis=1) & np.all(np.isfinite(zs), axis=1))
             if np.any(bad):
                 s, zs = s[~bad], zs[~bad]
+                if s.shape[0] == 0:
+                    return X[None, :].copy()
         return np.concatenate([s - zs, zs], axis=1)
 
     def _model(self, s: np.ndarray, zs: np.ndarray):

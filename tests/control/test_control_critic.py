@@ -364,3 +364,18 @@ def test_bounded_gain_keeps_the_evaluated_value_positive_after_the_state_settles
     P_bad = QuadraticBasis(4, range(2)).matrix(out[1e8].critic_weights)[:2, :2]
     assert np.linalg.eigvalsh(P_ok)[0] > 0
     assert np.linalg.eigvalsh(P_bad)[0] < 0
+
+
+def test_run_into_a_face_of_a_polytope_with_more_rows_than_states_is_reported_not_a_crash():
+    # a hexagon (k = 3 rows for n = 2 states) and a periodic hold of 2 s: the plant reaches a
+    # face, where every extrapolation point around the sample leaves the set (their
+    # coordinates have no state); the critic's diagnostics then used an empty point set and
+    # crashed (IndexError in the critic's evaluation) instead of reporting the face
+    hexagon = Polytope(np.array([[1.0, 0.0], [0.5, 0.866], [-0.5, 0.866]]), -2.5 * np.ones(3), 2.5 * np.ones(3))
+    prob = TrackingProblem(get_model("paper"), Reference.constant([-1.0985, -1.0985]), hexagon)
+    ctrl = BarrierActorCritic(Q=800.0, sampling="periodic", period=2.0)
+    ctrl.learn(prob, np.array([0.3, 0.2]), 0.01)
+    res = ctrl.run(prob, np.array([0.3, 0.2]), 3.0, sampling="periodic")
+    assert res.stop_reason == "safety" and res.safety_violation is not None
+    assert res.n_events == 1 and res.t_final < 2.0       # the face, before the second sample
+    assert np.all(np.asarray(hexagon.margin(res.x)) > -1e-9)
