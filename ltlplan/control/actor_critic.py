@@ -1290,9 +1290,6 @@ def _dense_x(stepper: DormandPrince, T, i_s: slice, t_prev: float, t: float):
     return fn
 
 
-_DBG = False
-
-
 def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.ndarray,
               th_u0: np.ndarray, *, learning: bool, explore, explore_off: float | None,
               monitor: Monitor | None, predict: PredictedHold | None = None) -> LearningResult:
@@ -1985,9 +1982,6 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 if model:
                     held["L"], held["rho2"], held["tH"] = None, math.inf, math.inf
                     held["r0"] = max(eQe_of(Xv[:k]) + held["R"], 1e-300)
-                    if _DBG and len(events) < 40:
-                        _v_h = held_live(X, y[i_z])[0]
-                        print("DBG", t, model_slack(X, y[i_z], t) / held["r0"], held["r0"], _v_h, v_tilde(X, held["th_app"], held["Pa"]), held["mode"], held["follow"], ff)
                 else:
                     held["L"], held["rho2"], held["tH"] = lipschitz_at(t, X, X[:k], held["R"], th_a, y)
             # safeguard: near a face, push back; exploration fades out before that
