@@ -347,10 +347,34 @@ class _Runner:
         else:
             outcome = "held" if phase == "hold" else "timeout"
         seg = self._finish_segment(index, phase, stage, t0, duration, mon, result, outcome, learning)
+        self._chatter_warning(seg, index, phase)
         self._current = None
         self.report_progress(mon, seg.t_final, "done", events=seg.stats.get("events"),
                              outcome=outcome)
         return seg
+
+    def _chatter_warning(self, seg, index: int, phase: str) -> None:
+        """Warn where a segment's held input chattered: at least 20 events, on at least half of
+        the solver steps, with the input at its bound.  That is a policy that is nearly
+        bang-bang (a gain far above ``input_bound`` over the tolerance), whose held input
+        overshoots the switching surface at every sample (README "Events that chatter")."""
+        st = seg.stats
+        ev, steps, umax = st.get("events"), st.get("solver_steps"), st.get("max_abs_u")
+        lam = self.input_bound
+        if not (ev and steps and umax is not None and lam is not None and np.isfinite(lam)):
+            return
+        if ev < 20 or ev < 0.5 * steps or umax < 0.99 * lam:
+            return
+        mean = st.get("mean_inter_event_time")
+        apart = f" ({1e3 * mean:.3g} ms apart on average)" if mean else ""
+        w = (f"{phase} {index}: {ev} of its {steps} solver steps are events{apart} and the input "
+             f"reaches its bound {lam:g}: the held input chatters, the policy is nearly bang-bang "
+             "(its gain is high for this safe set: Q weighs the barrier coordinates, which "
+             "stretch as the set shrinks); lower controller.params.Q or raise input_bound "
+             "(README, \"Events that chatter\")")
+        if w not in self.warnings:
+            self.warnings.append(w)
+            _log.warning("%s", w)
 
     def _finish_segment(self, index, phase, stage, t0, duration, mon, result, outcome, learning,
                         partial=None):

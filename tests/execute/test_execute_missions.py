@@ -109,3 +109,25 @@ def test_a_hold_from_acceptance_deploys_the_warm_start_with_the_model_based_hold
     assert hold["outcome"] == "held"
     assert hold["events"] <= 0.1 * hold["solver_steps"]
     assert hold["min_safety_margin"] > 0
+
+
+def test_a_chattering_held_input_is_reported_and_a_lower_q_removes_it(tmp_path):
+    """Issue 10 on a set outside missions/: the paper's Q = 800 in a hexagon of half-width 2.5
+    gives a nearly bang-bang policy whose held input chatters (events on most solver steps);
+    the run still satisfies the mission, and the report says why and what to change.  The same
+    mission with Q = 10 has no chatter and no warning (and needs far fewer events)."""
+    code, rep, out = _run("hexagon_chatter", tmp_path, "--no-plots")
+    assert code == 0 and rep["satisfied"] is True
+    stage = rep["stages"][1]
+    assert stage["events"] >= 0.5 * stage["solver_steps"] and stage["max_abs_u"] >= 0.99 * 3
+    warn = [w for w in rep["warnings"] if "the held input chatters" in w]
+    assert len(warn) == 1 and warn[0].startswith("stage 2: ") and "lower controller.params.Q" in warn[0]
+
+    text = (HERE / "hexagon_chatter.yaml").read_text().replace("params: {Q: 800}", "params: {Q: 10}")
+    low = tmp_path / "hexagon_q10.yaml"
+    low.write_text(text)
+    assert main(["run", str(low), "--out", str(tmp_path / "q10"), "--quiet", "--no-plots"]) == 0
+    rep10 = json.loads((tmp_path / "q10" / "report.json").read_text())
+    assert rep10["satisfied"] is True and not [w for w in rep10["warnings"] if "chatters" in w]
+    s10 = rep10["stages"][1]
+    assert s10["events"] < 0.5 * s10["solver_steps"] and s10["events"] < 0.25 * stage["events"]
