@@ -131,3 +131,34 @@ def test_a_chattering_held_input_is_reported_and_a_lower_q_removes_it(tmp_path):
     assert rep10["satisfied"] is True and not [w for w in rep10["warnings"] if "chatters" in w]
     s10 = rep10["stages"][1]
     assert s10["events"] < 0.5 * s10["solver_steps"] and s10["events"] < 0.25 * stage["events"]
+
+
+def test_a_hold_whose_goal_the_policy_cannot_keep_is_certified_on_the_safe_set(tmp_path):
+    """The hold after acceptance on a reference the plant cannot follow within eps: the model's
+    prediction (the policy's own closed loop) leaves eps, so the goal's tolerance cannot be
+    certified; the prediction is certified on the safe set alone (one sample, its tube half the
+    safe set's margin), the run says so, and the goal is kept no worse than by the sampled hold
+    (hold_predict: false, the peer)."""
+    code, rep, out = _run("vdp_circle_hold", tmp_path, "--no-plots")
+    assert code == 0 and rep["satisfied"] is True
+    hold = rep["stages"][-1]
+    assert hold["phase"] == "hold" and hold["outcome"] == "held"
+    assert hold["events"] <= 0.1 * hold["solver_steps"] and hold["min_safety_margin"] > 0
+    assert any("certified on the safe set alone" in n for n in hold["controller_notes"])
+
+    text = (HERE / "vdp_circle_hold.yaml").read_text().replace(
+        "params: {Q: 50, input_bound: 5}", "params: {Q: 50, input_bound: 5, hold_predict: false}")
+    peer = tmp_path / "peer.yaml"
+    peer.write_text(text)
+    assert main(["run", str(peer), "--out", str(tmp_path / "peer"), "--quiet", "--no-plots"]) == 0
+    prep = json.loads((tmp_path / "peer" / "report.json").read_text())
+    phold = prep["stages"][-1]
+    assert phold["events"] > 3 * hold["events"]
+
+    def worst(folder):
+        tr = read_trace_csv(folder / "trace.csv")
+        seg = np.asarray(tr["phase"]) == "hold"
+        x = np.column_stack([tr["x_x1"], tr["x_x2"]])[seg]
+        z = np.column_stack([tr["z_x1"], tr["z_x2"]])[seg]
+        return float(np.linalg.norm(x - z, axis=1).max())
+    assert worst(out) <= worst(tmp_path / "peer") + 1e-9
