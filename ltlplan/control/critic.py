@@ -661,6 +661,11 @@ class CriticEngine:
         """``(Bellman-error RMS, RMS relative to the running cost's, rank condition)`` at the
         points around ``X`` (``Gamma = I`` in ``rho_i`` when there is no gain matrix)."""
         omp, r, _, _ = self.evaluate(self.points(X), th_u)
+        ok = np.all(np.isfinite(omp), axis=1) & np.isfinite(r)
+        if not np.all(ok):   # points where the model is not finite (it overflows there) are skipped
+            omp, r = omp[ok], r[ok]
+            if not omp.shape[0]:
+                return math.nan, math.nan, math.nan
         dp = omp @ th + r
         rms = float(np.sqrt(np.mean(dp * dp)))
         rr = float(np.sqrt(np.mean(r * r)))
@@ -670,5 +675,7 @@ class CriticEngine:
         else:
             rho_p = 1.0 + self.nu * np.einsum("ni,ni->n", omp, omp)
         M1 = (omp / rho_p[:, None]).T @ omp / omp.shape[0]
+        if not np.all(np.isfinite(M1)):     # regressors too large to square (a model that overflows)
+            return rms, (rms / rr if rr > 0 else math.nan), math.nan
         rank = float(np.linalg.eigvalsh(0.5 * (M1 + M1.T))[0])
         return rms, (rms / rr if rr > 0 else (0.0 if rms == 0 else math.inf)), rank

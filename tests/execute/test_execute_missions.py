@@ -162,3 +162,10 @@ def test_a_hold_whose_goal_the_policy_cannot_keep_is_certified_on_the_safe_set(t
         z = np.column_stack([tr["z_x1"], tr["z_x2"]])[seg]
         return float(np.linalg.norm(x - z, axis=1).max())
     assert worst(out) <= worst(tmp_path / "peer") + 1e-9
+
+
+def test_a_model_that_overflows_ends_as_a_diverged_controller_not_an_internal_error(tmp_path):
+    code, rep, out = _run("overflowing_drift", tmp_path, "--no-plots")
+    assert code == 1 and rep["exit_code"] == 1 and rep["satisfied"] is False
+    assert rep["reason"] == "diverged" and rep["stages"][0]["outcome"] == "diverged"
+    assert "last finite state" in rep["verdict"]
