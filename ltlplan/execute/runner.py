@@ -753,6 +753,56 @@ def _fail_quietly(writer, mission, message: str, reason: str, *, exit_code: int 
         pass
 
 
+def _unreached_modes(mission, stages) -> list[str]:
+    """Warnings for stages whose target (a constant reference) the input cannot stabilise to
+    first order: a mode of the linearisation ``A = df/dx(z)``, ``B = g(z)`` with
+    ``Re(lambda) >= 0`` that ``B`` does not reach (the PBH test, rank ``[A - lambda I, B] < n``).
+    A typo in ``system.g`` (an input that acts on nothing) otherwise shows only as a stage that
+    times out; a nonholonomic plant (a unicycle) is flagged too, and rightly: the LQR warm start
+    cannot stabilise such a target either, whatever a nonlinear controller could do."""
+    sysm = mission.system
+    out: list[str] = []
+    seen: set[bytes] = set()
+    for st in stages:
+        ref = getattr(st, "reference", None)
+        if ref is None or not ref.is_linear or np.any(ref.H):
+            continue
+        z = np.asarray(ref.z0, dtype=float)
+        if z.tobytes() in seen:
+            continue
+        seen.add(z.tobytes())
+        n = z.size
+        h = 1e-6 * np.maximum(1.0, np.abs(z))
+        try:
+            with np.errstate(all="ignore"):
+                A = np.column_stack([(sysm.f(z + h[i] * np.eye(n)[i]) - sysm.f(z - h[i] * np.eye(n)[i]))
+                                     / (2.0 * h[i]) for i in range(n)])
+                B = np.asarray(sysm.g(z), dtype=float).reshape(n, -1)
+        except Exception:  # noqa: BLE001 - a model that cannot be evaluated is reported elsewhere
+            continue
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+            continue
+        scale = max(1.0, float(np.abs(A).max()), float(np.abs(B).max()))
+        bad = []
+        for lam in np.linalg.eigvals(A):
+            if lam.real < -1e-9 * scale:
+                continue
+            M = np.hstack([A - lam * np.eye(n), B])
+            if np.linalg.matrix_rank(M, tol=1e-7 * scale) < n:
+                bad.append(lam)
+        if bad:
+            lams = ", ".join(f"{v.real:.3g}" + (f"{v.imag:+.3g}j" if abs(v.imag) > 1e-12 else "")
+                             for v in sorted(set(np.round(bad, 9)), key=lambda c: (c.real, c.imag)))
+            name = getattr(st, "trajectory", None) or getattr(st, "goal", None) or "the target"
+            gz = "g(z) = 0: the input acts on nothing there" if not np.any(B) else \
+                "the input does not reach them"
+            out.append(f"stage {st.index} ({name} at {_fmt_vec(z)}): the linearisation there has "
+                       f"modes the input cannot stabilise (eigenvalue(s) {lams} of df/dx with "
+                       f"rank [A - lambda I, g(z)] < {n}; {gz}); the LQR warm start cannot hold "
+                       "this target; check system.g (and system.f) if that is not intended")
+    return out
+
+
 def _execute(runner: _Runner, wall0: float) -> MissionResult:
     mission, sim = runner.mission, runner.sim
     t_start = 0.0
@@ -763,6 +813,10 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
     runner.qs = plan.safe.initial if plan.safe is not None else None
     probe = _build_controller(mission)
     runner.input_bound = _input_bound(probe)
+    for w in _unreached_modes(mission, plan.stages):
+        if w not in runner.warnings:
+            runner.warnings.append(w)
+            _log.warning("%s", w)
     try:
         # the first letter, at t0 (the plan starts before it is read)
         stages = list(plan.stages)

@@ -127,3 +127,49 @@ def test_free_velocity_states_leave_the_extrapolation_points_usable(tmp_path):
     code, rep, _ = _run("probe_di_free", tmp_path)
     diag = rep["stages"][0]["learning_diagnostics"]
     assert diag["rank_condition_min"] > 0 and diag["bellman_rms_final"] > 0
+
+
+# an input that acts on nothing at a stage's target (a typo in system.g) used to show only as a
+# stage that timed out after its whole stage time, with no hint; the runner now warns at the
+# start (the PBH test on the linearisation at every constant target)
+_ZERO_G = """
+name: zero_g
+system:
+  states: [px, vx]
+  inputs: [a]
+  f: ["vx", "0"]
+  g: [["0"], ["0*px"]]
+initial_state: [-1, 0]
+trajectories:
+  goal: {type: constant, point: [1, 0]}
+regions:
+  box: {type: box, bounds: {px: [-3, 3], vx: [-2, 2]}}
+predicates:
+  there: {track: goal, epsilon: 0.2}
+  in_box: {inside: box}
+specification: {cosafe: "F there", safe: "G in_box"}
+simulation: {stage_time: 2, total_time: 4, hold_time: 1}
+"""
+
+
+def test_a_target_the_input_cannot_reach_is_warned_about_at_the_start(tmp_path):
+    from ltlplan.execute.runner import _plan, _unreached_modes
+
+    path = tmp_path / "zero_g.yaml"
+    path.write_text(_ZERO_G)
+    out = tmp_path / "zero_g"
+    assert main(["run", str(path), "--out", str(out), "--quiet", "--no-plots"]) == 1
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["reason"] == "timeout"
+    warn = [w for w in rep["warnings"] if "cannot stabilise" in w]
+    assert len(warn) == 1 and "g(z) = 0" in warn[0] and warn[0].startswith("stage 1 (goal at [1, 0])")
+    # the same plant with the input on vx is stabilisable: no warning; nor in missions/
+    from ltlplan.mission.loader import load_mission_text
+
+    ok = load_mission_text(_ZERO_G.replace('["0*px"]', '["1"]'))
+    assert _unreached_modes(ok, _plan(ok).stages) == []
+    for p in sorted((Path(__file__).resolve().parents[2] / "missions").glob("*.yaml")):
+        m = ltlplan.load_mission(p)
+        assert _unreached_modes(m, _plan(m).stages) == [], p.name
+    uni = ltlplan.load_mission(HERE / "probe_unicycle.yaml")   # nonholonomic: rightly flagged
+    assert len(_unreached_modes(uni, _plan(uni).stages)) == 2
