@@ -599,45 +599,17 @@ class BarrierActorCritic(ParamsMixin):
         where the model certifies that it keeps the state in the goal's tolerance (or region)
         and the safe set, a sample when the measured state leaves the tube around it.  False:
         the hold samples with the run's trigger and the dead zone.  Not used by ``learn``.
-    warm_start_at : "auto", "reference" or "centre"
-        Where the LQR warm start (and the Simplex backup, the same weights) is linearised:
-        ``"reference"`` at the stage's reference at its start, ``X0 = [0; z_s(t0)]`` (zero
-        error; with feedforward the error dynamics under ``u = u_d + mu``, an equilibrium of
-        the error system), where the closed loop has to be stable; ``"centre"`` at ``X = 0``,
-        the centre of the safe set in barrier coordinates (unstable at the reference of a
-        pendulum held past horizontal in a box centred at the bottom).  ``"auto"`` (default):
-        the reference with feedforward; the centre with ``tracking: paper`` (the cost on ``u``:
-        the reference is then in general no equilibrium of the error system, the constant drift
-        there is dropped by the LQR, and the holding input comes from the gain on ``z_s``).
-    backup : "auto", "lqr" or "none"
-        Simplex architecture (Seto, Krogh, Sha & Chutinan, ACC 1998; Sha 2001): ``"lqr"``
-        applies the LQR warm-start policy (the verified backup) while the learned actor is not
-        certified; the critic learns off-policy meanwhile, and the learned actor takes over
-        once it is certified on the extrapolation points around the state (relative Bellman
-        RMS of the actor's and of the critic's greedy policy <= ``certify_tol`` and the
-        decrease condition ``V' <= gamma V - r / 2`` at every point) and measured cheaper than
-        the backup on the model (``certify_horizon``); it hands back to the backup when that fails (tolerance ``2 certify_tol``, or any point with ``V' > gamma V``)
-        or when the largest barrier coordinate of the safe set reaches ``safety_guard - 2``
-        (3 without a safeguard).  ``"auto"`` (default): ``"lqr"`` for ``init`` random or zero,
-        ``"none"`` for ``init: lqr`` (the actor starts as the backup).
-    certify_tol : float
-        The relative Bellman-error tolerance of the certification, in ``(0, 1)``.
-    certify_horizon : float
-        Seconds of the performance check of the Simplex switch (default 3; 0 turns it off): the
-        learned actor is applied only where, besides the certificate, the model says its closed
-        loop is cheaper than the backup's (the discounted cost ``e^T Q e + R(u)`` over this
-        horizon from the state and its extrapolation points, RK4 on the model; cheaper by 0.1 %
-        in total to switch on, within 0.2 % to stay on; a safe-policy-improvement test: Thomas,
-        Theocharous & Ghavamzadeh, ICML 2015; Laroche, Trichelair & Tachet des Combes, ICML 2019).
-        After learning, :meth:`policy` is the policy applied at the end (the backup if the
-        learned actor was not certified there).
-    known_weights : mapping, sequence or None
-        A known answer for the critic weights, drawn dashed in ``critic.png`` (not used by the
-        learning): a mapping from basis label to value (e.g. ``{"e_x1^2": 0.5, "e_x2^2": 1.0}``;
-        drawn on every segment whose basis has that label) or a list in the basis order (drawn
-        on the segments whose basis has that many weights).
-    exploration : dict, Exploration or None
-        Probing signal during ``learn`` (keys ``amplitude``, ``frequencies``, ``until``, ``seed``).
+    sliding_hold : bool
+        Deployments (``run``) with event sampling under the model rule (default True): where
+        the held input of a nearly bang-bang policy chatters about its switching surface
+        ``v_j(X) = 0`` (a saturated sample right after one saturated the other way, no farther
+        from the surface: the held bound overshot it within one interval), hold the equivalent
+        control from then on, the input that keeps ``v_j(X)`` constant on the model (V. Utkin,
+        *Sliding Modes in Control and Optimization*, Springer 1992), moved towards the sampled
+        policy's input just as far as the model rule needs to keep 30 % of its budget at the
+        sample, while ``e_s^T Q e_s`` does not grow above its sampled value, and not near a face;
+        the rule itself is unchanged (README "Events that chatter").  Runs without such a flip,
+        and learning, are unchanged.  False: the sampled policy is always held.
     sampling : "event", "continuous" or "periodic"
     period : float
         Sampling period for ``sampling="periodic"``.
@@ -695,7 +667,8 @@ class BarrierActorCritic(ParamsMixin):
                  trigger: str = "auto", dynamic_theta: float | None = None,
                  dynamic_rate: float = 1.0, practical_fraction: float = 0.25,
                  model_decrease: float = 0.8, hold: str = "reference",
-                 warm_start_at: str = "auto", hold_predict: bool = True) -> None:
+                 warm_start_at: str = "auto", hold_predict: bool = True,
+                 sliding_hold: bool = True) -> None:
         self.Q = Q
         self.input_bound = input_bound
         self.discount = discount
@@ -735,6 +708,7 @@ class BarrierActorCritic(ParamsMixin):
         self.hold = hold
         self.warm_start_at = warm_start_at
         self.hold_predict = hold_predict
+        self.sliding_hold = sliding_hold
 
     # ------------------------------------------------------------------ validation
     def check_params(self) -> None:
@@ -809,6 +783,8 @@ class BarrierActorCritic(ParamsMixin):
             raise ControllerError(f"init must be one of {list(_INITS)}, got {self.init!r}")
         if not isinstance(self.hold_predict, (bool, np.bool_)):
             raise ControllerError(f"hold_predict must be true or false, got {self.hold_predict!r}")
+        if not isinstance(self.sliding_hold, (bool, np.bool_)):
+            raise ControllerError(f"sliding_hold must be true or false, got {self.sliding_hold!r}")
         if self.warm_start_at not in _WARM_AT:
             raise ControllerError(f"warm_start_at must be 'auto' (the reference with feedforward, else the "
                                   f"centre), 'reference' (linearise the LQR warm start at the stage's "
@@ -1355,7 +1331,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             "v_app": zero_m, "sigma": 1.0, "guard": False, "L": None, "rho2": math.inf,
             "ud": zero_m, "lam": lam, "u_c": zero_m, "R_c": 0.0, "qf": 0.0, "model": False,
             "ball": False, "t_a": t0, "e": np.zeros(k), "Pa": None, "Pc": None, "tH": math.inf,
-            "follow": False, "pred": None, "tP": math.inf, "r0": 1.0, "pgoal": True}
+            "follow": False, "pred": None, "tP": math.inf, "r0": 1.0, "pgoal": True, "slide": None,
+            "v_pol": zero_m, "slide_q": 1.0}
     # hold "reference" (Lunze & Lehmann 2010): only the sampled error e_k is held; the policy is
     # evaluated at X~(t) = [e_k; z_s(t)], the reference generated by the exosystem model
     hold_ref = (not continuous) and ctrl.hold == "reference"
@@ -1750,6 +1727,128 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         D, R_h = excess_cost_rate(v_h, v_x, lv, gamma1)
         return (1.0 - sig2) * (eQe_of(X[:k]) + R_h) - D
 
+
+    # ---- the sliding hold (equivalent control; V. Utkin, Sliding Modes in Control and
+    # Optimization, Springer 1992, ch. 2): see README "Events that chatter"
+    # deployment only: the hold's excess cost at the sample is budgeted with the model rule's
+    # identity, which needs V to be the held actor's value (assumption (a): after learning)
+    slide_on = bool(ctrl.sliding_hold) and sampling == "event" and lam is not None and not learning
+    sat_a = 2.6466524123622457        # tanh(2.6467) = 0.99: |u_j| >= 0.99 of its bound
+    slide_keep = 0.3                  # the share of the model rule's budget left at the sample
+
+    def sigma_rate(s, z, X, u):
+        """``(sigma_dot(u), B)`` of the surface ``sigma = v(X)`` (the held actor's unsaturated
+        output) at ``X`` under the input ``u``: ``sigma_dot = dv/dX (F_aug + G_aug u)`` is affine in
+        ``u`` with ``B = dv/dX G_aug`` (m x m); central differences along the two directions."""
+        F, G, zsd, _, _, _ = plant_terms(s, z)
+        th_a, Pa = held["th_app"], held["Pa"]
+
+        def ddir(d):
+            nd = float(np.sqrt(d @ d))
+            if not nd > 0.0:
+                return np.zeros(m)
+            hh = 1e-6 * max(1.0, float(np.abs(X).max())) / nd
+            return (v_tilde(X + hh * d, th_a, Pa) - v_tilde(X - hh * d, th_a, Pa)) / (2.0 * hh)
+
+        a = ddir(np.concatenate((F + G @ u - zsd, zsd)))
+        B = np.empty((m, m))
+        for j in range(m):
+            B[:, j] = ddir(np.concatenate((G[:, j], np.zeros(k))))
+        return a, B
+
+    def equivalent_v(s, z, X, v, ud, lv, J):
+        """The equivalent control of the components ``J`` at the sample, as the held ``v``, or
+        None: the input that keeps ``sigma_J = v_J(X)`` constant, ``sigma_dot_J = 0``
+        (Utkin's equivalent control: the average input of an ideal switching about the surface),
+        ``B_JJ (u_J - u_J(X)) = -sigma_dot_J(u(X))``.  None where the surface does not attract
+        (``B_jj >= 0``) or the equivalent input is not inside 0.99 of its bound (no sliding
+        motion exists there)."""
+        u_now = applied(v, ud, lv)
+        a, B = sigma_rate(s, z, X, u_now)
+        iJ = np.flatnonzero(J)
+        BJ = B[np.ix_(iJ, iJ)]
+        if not (np.all(np.isfinite(BJ)) and np.all(np.isfinite(a)) and np.all(np.diag(BJ) < 0.0)):
+            return None
+        try:
+            du = np.linalg.solve(BJ, -a[iJ])
+        except np.linalg.LinAlgError:
+            return None
+        mu = (u_now - ud) / lv
+        mu[iJ] = mu[iJ] + du / (lv[iJ] if np.ndim(lv) else lv)
+        if not np.all(np.abs(mu[iJ]) < 0.99):
+            return None
+        v_eq = v.copy()
+        v_eq[iJ] = (lv[iJ] if np.ndim(lv) else lv) * np.arctanh(mu[iJ])
+        return v_eq
+
+    def sliding_sample(y, X, v, ud, lv):
+        """At a model-rule sample of a deployment: the ``v`` to hold (the sampled policy's, or
+        the sliding hold's; README "Events that chatter").
+
+        The held input chatters about a switching surface ``v_j(X) = 0`` of a nearly bang-bang
+        policy where a saturated sample follows one saturated the other way, no farther from
+        the surface (``|u_j| >= 0.99`` of its bound: the held bound overshot the surface within
+        one interval).  From such a sample on (an episode: it ends where the equivalent control
+        does not exist or is not held) the components ``J`` concerned hold the equivalent
+        control (:func:`equivalent_v`), moved towards the policy's input just as far as needed
+        for its excess cost rate at the sample to stay within ``1 - slide_keep`` of the model
+        rule's budget: ``D_R(u, u(X_k)) <= (1 - slide_keep) (1 - sigma) (e^T Q e + R(u))`` with
+        ``u = u_eq + kappa (u(X_k) - u_eq)``, the smallest such ``kappa`` in ``[0, 1]``
+        (bisection; ``kappa = 1``, the policy, has ``D_R = 0``).  It is held only where it
+        decreases ``e^T Q e`` at the sample, and (``trig``) only until ``e^T Q e`` exceeds its
+        sampled value; not near a face (``|s_i| >= safety_guard - 2``).  The model rule itself
+        is unchanged: its identity holds for any held input (README "How the trigger is
+        derived")."""
+        vp, J_prev = held["v_pol"], held["slide"]
+        held["slide"] = None
+        held["v_pol"] = v.copy()
+        if not ident and sbar_max(y) >= s_fade0:
+            return v             # near a face (where exploration would fade out): the policy
+        if J_prev is not None:   # the episode goes on
+            J = J_prev
+        else:   # a saturated sample right after one saturated the other way, no farther from
+            # the surface (the held bound overshot it: not a reaching hold still on its way)
+            sat = np.abs(v) >= sat_a * lv
+            J = sat & (vp * v < 0.0) & (np.abs(vp) >= sat_a * lv) & (np.abs(v) <= np.abs(vp))
+        if not J.any():
+            return v
+        v_eq = equivalent_v(y[i_s], y[i_z], X, v, ud, lv, J)
+        if v_eq is None:         # no sliding motion here: the episode is over
+            return v
+        held["slide"] = J
+        mu_p = np.tanh(v / lv)
+        mu_e = np.tanh(v_eq / lv)
+        lvv = np.broadcast_to(np.asarray(lv, dtype=float), v.shape)
+        budget_share = (1.0 - slide_keep) * (1.0 - sig2)
+        eQe_k = eQe_of(X[:k])
+
+        def v_at(kap):
+            return lvv * np.arctanh(np.clip(mu_e + kap * (mu_p - mu_e), -1.0 + 1e-15, 1.0 - 1e-15))
+
+        def excess(kap):
+            D, R_h = excess_cost_rate(v_at(kap), v, lv, gamma1)
+            return D - budget_share * (eQe_k + R_h)
+
+        if excess(0.0) <= 0.0:
+            v_h = v_eq
+        else:
+            lo_, hi_ = 0.0, 1.0
+            for _ in range(30):
+                mid = 0.5 * (lo_ + hi_)
+                if excess(mid) > 0.0:
+                    lo_ = mid
+                else:
+                    hi_ = mid
+            v_h = v if hi_ >= 1.0 - 1e-9 else v_at(hi_)
+        # kept only while e^T Q e does not grow (trig): held only where it decreases now
+        F, G, zsd, e_k, _, _ = plant_terms(y[i_s], y[i_z])
+        ed = F + G @ applied(v_h, ud, lv) - zsd
+        if not float(e_k @ Qm @ ed) < 0.0:
+            held["slide"] = None
+            return v
+        held["slide_q"] = max(eQe_k, 1e-300)
+        return v_h
+
     def sbar_max(y):
         sb = y[i_s] if allb else y[i_s][:kb]
         return float(np.max(np.abs(sb)))
@@ -1915,6 +2014,9 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             L = held["L"]
             thr = (c1 * max(eQe_of(e), held["qf"]) + held_R(X, y)) / (gamma1 * L * L)
             g_ = max(dd - max(thr, floor), out)
+        if held["slide"] is not None:
+            # the sliding hold is kept while the error's cost does not grow above its sample's
+            g_ = max(g_, (eQe_of(e) - held["slide_q"]) / held["slide_q"])
         if guard_on:
             g_ = max(g_, sbar_max(y) - s_guard)
         return g_
@@ -1987,6 +2089,10 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             v = Psi_a @ th_a
             ud = ud_of(y[i_z]) if ff else zero_m
             lv = lam_of(ud)
+            if slide_on and model and not held["ball"] and held["pred"] is None:
+                v = sliding_sample(y, X, v, ud, lv)
+            else:
+                held["slide"] = None
             held["v"], held["R"], held["ud"], held["lam"] = v, Rcost(v, lv), ud, lv
             held["u"] = applied(v, ud, lv)
             if th_a is th_u:
@@ -2037,16 +2143,21 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             held["v_app"], held["sigma"] = v_app, sig
             # the held input follows the reference only if it moves (h(z_k) = 0: z stays at z_k,
             # and the generated input is the sampled one)
-            held["follow"] = hold_ref and not held["guard"] and bool(np.any(hfun(y[i_z])))
+            if held["guard"]:
+                held["slide"] = None
+            held["follow"] = (hold_ref and not held["guard"] and held["slide"] is None
+                              and bool(np.any(hfun(y[i_z]))))
             ev_L.append(math.nan if held["L"] is None or held["ball"] or held["pred"] is not None
                         else held["L"])
             ev_pm.append(math.nan if pm is None else pm)
             ev_v.append(np.array(v_app, dtype=float))
             ev_sig.append(sig)
             ev_guard.append(bool(held["guard"]))
-            ev_e.append(np.full(k, math.nan) if held["guard"] or not hold_ref else held["e"].copy())
+            ev_e.append(np.full(k, math.nan) if held["guard"] or not hold_ref or held["slide"] is not None
+                        else held["e"].copy())
             ev_rule.append("guard" if held["guard"] else "predict" if held["pred"] is not None else
-                           "zone" if held["ball"] else "model" if held["model"] else "lipschitz")
+                           "zone" if held["ball"] else "sliding" if held["slide"] is not None else
+                           "model" if held["model"] else "lipschitz")
 
     s_back = (s_guard - 2.0) if guard_on else 3.0
 

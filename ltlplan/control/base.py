@@ -301,14 +301,15 @@ class LearningResult:
         reference), ``""`` (continuous sampling, or not reported).
     held_error : ndarray (E, k)
         With ``hold="reference"``: the error ``e_k`` held from each event on (zeros in the
-        practical dead zone; ``nan`` rows where the safeguard or the zero-order hold holds
-        ``held_input`` itself).
+        practical dead zone; ``nan`` rows where the safeguard, the sliding hold or the
+        zero-order hold holds ``held_input`` itself).
     event_rule : tuple of str (E,)
         The rule in force from each event on: ``"lipschitz"``, ``"model"`` (the model rule: the
         held input's excess cost rate ``D_R`` against ``1 - model_decrease`` of its running
         cost), ``"zone"`` (the practical dead zone), ``"predict"`` (the model-based hold: the
         policy applied to the model's prediction from the sample, certified to stay in the
-        hold's set, see ``predicted_margin``), ``"guard"`` (the safeguard); empty for other
+        hold's set, see ``predicted_margin``), ``"guard"`` (the safeguard), ``"sliding"`` (the
+        equivalent control held where the input chattered, ``sliding_hold``); empty for other
         sampling.
     predicted_margin : ndarray (E,)
         For ``"predict"`` events: the smallest margin of the prediction to the hold's set

@@ -252,19 +252,21 @@ def replay(ctrl, prob, res, t0, learning, extend=0.0):
         v0, sc = res.held_input[j], res.explore_scale[j]
         i0 = min(int(np.searchsorted(res.t, a)), len(res.t) - 1)
         guard = bool(res.guard_active[j])
+        # the sliding hold: the equivalent control held_input is held (u_d and its bound sampled)
+        slid = bool(res.event_rule) and res.event_rule[j] == "sliding"
         ud0, lv0 = feedforward(a)
         e_k = res.held_error[j] if ref else None
         pred = bool(res.event_rule) and res.event_rule[j] == "predict"
-        if (ref or pred) and not guard:
+        if (ref or pred) and not (guard or slid):
             th = S.backup_weights() if res.backup_active.size and res.backup_active[j] else res.actor_history[i0]
             Pk = S.basis.matrix(th)[:k]
 
-        def u_of(t, x, v0=v0, sc=sc, ud0=ud0, lv0=lv0, e_k=e_k, guard=guard, pred=pred):
+        def u_of(t, x, v0=v0, sc=sc, ud0=ud0, lv0=lv0, e_k=e_k, guard=guard, pred=pred, slid=slid):
             if guard:   # the safeguard's push-back: held, with the whole bound
                 return lam * np.tanh(v0 / lam)
             if pred:    # the policy at the (model's = replayed) state
                 e_k = T.to_s(x) - T.to_s(prob.reference.sample(np.array([t]))[0])
-            if ref or pred:
+            if (ref or pred) and not slid:
                 v0 = _generated_v(ctrl, T, Pk, prob, e_k, t)
                 ud0, lv0 = feedforward(t)
             v = v0 + (sc * sig(t) if sig is not None and sc > 0 else 0.0)
@@ -837,3 +839,29 @@ def test_run_with_warm_start_deploys_the_lqr_warm_start_without_learning():
         BarrierActorCritic(**kw, init="random").run(prob, x0, 1.0, warm_start=True)
     with pytest.raises(ControllerError, match="call learn"):
         BarrierActorCritic(**kw).run(prob, x0, 1.0)
+
+
+def test_sliding_hold_ends_the_chatter_of_a_nearly_bang_bang_policy():
+    """The paper's Q = 800 in a hexagon of half-width 2.5 (README "Events that chatter"): with
+    ``sliding_hold=False`` the held bound overshoots the policy's switching surface at every
+    sample (332 events in 338 solver steps, cost 1775).  The default holds the equivalent control
+    there: far fewer events (13 in 29) at less cost (1645), and the recorded inputs replay in x
+    inside the set.  A run without such a flip (Q = 10) is the same with and without it."""
+    hexagon = Polytope(A=[[1, 0], [0.5, 0.866], [-0.5, 0.866]], lower=[-2.5] * 3, upper=[2.5] * 3)
+    prob = TrackingProblem(get_model("paper"), Reference.constant([-1.0985, -1.0985]), hexagon,
+                           tolerance=0.6)
+    x0 = np.array([0.3, 0.2])
+    runs = {}
+    for Q, slide in ((800.0, False), (800.0, True), (10.0, False), (10.0, True)):
+        ctrl = BarrierActorCritic(Q=Q, sliding_hold=slide)
+        runs[Q, slide] = (ctrl, ctrl.run(prob, x0, 3.0, warm_start=True))
+    old, new = runs[800.0, False][1], runs[800.0, True][1]
+    assert "sliding" in new.event_rule and "sliding" not in old.event_rule
+    assert old.n_events >= 0.9 * old.n_steps
+    assert new.n_events < 0.5 * new.n_steps and new.n_events <= 0.1 * old.n_events
+    assert new.cost <= old.cost
+    assert new.min_inter_event_time > 10 * runs[800.0, True][0].min_dwell
+    _check_replay(runs[800.0, True][0], prob, new, 0.0, False, tol=1e-3)
+    a, b = runs[10.0, False][1], runs[10.0, True][1]
+    assert "sliding" not in b.event_rule
+    assert np.array_equal(a.event_times, b.event_times) and np.array_equal(a.u, b.u)
