@@ -599,6 +599,45 @@ class BarrierActorCritic(ParamsMixin):
         where the model certifies that it keeps the state in the goal's tolerance (or region)
         and the safe set, a sample when the measured state leaves the tube around it.  False:
         the hold samples with the run's trigger and the dead zone.  Not used by ``learn``.
+    warm_start_at : "auto", "reference" or "centre"
+        Where the LQR warm start (and the Simplex backup, the same weights) is linearised:
+        ``"reference"`` at the stage's reference at its start, ``X0 = [0; z_s(t0)]`` (zero
+        error; with feedforward the error dynamics under ``u = u_d + mu``, an equilibrium of
+        the error system), where the closed loop has to be stable; ``"centre"`` at ``X = 0``,
+        the centre of the safe set in barrier coordinates (unstable at the reference of a
+        pendulum held past horizontal in a box centred at the bottom).  ``"auto"`` (default):
+        the reference with feedforward; the centre with ``tracking: paper`` (the cost on ``u``:
+        the reference is then in general no equilibrium of the error system, the constant drift
+        there is dropped by the LQR, and the holding input comes from the gain on ``z_s``).
+    backup : "auto", "lqr" or "none"
+        Simplex architecture (Seto, Krogh, Sha & Chutinan, ACC 1998; Sha 2001): ``"lqr"``
+        applies the LQR warm-start policy (the verified backup) while the learned actor is not
+        certified; the critic learns off-policy meanwhile, and the learned actor takes over
+        once it is certified on the extrapolation points around the state (relative Bellman
+        RMS of the actor's and of the critic's greedy policy <= ``certify_tol`` and the
+        decrease condition ``V' <= gamma V - r / 2`` at every point) and measured cheaper than
+        the backup on the model (``certify_horizon``); it hands back to the backup when that fails (tolerance ``2 certify_tol``, or any point with ``V' > gamma V``)
+        or when the largest barrier coordinate of the safe set reaches ``safety_guard - 2``
+        (3 without a safeguard).  ``"auto"`` (default): ``"lqr"`` for ``init`` random or zero,
+        ``"none"`` for ``init: lqr`` (the actor starts as the backup).
+    certify_tol : float
+        The relative Bellman-error tolerance of the certification, in ``(0, 1)``.
+    certify_horizon : float
+        Seconds of the performance check of the Simplex switch (default 3; 0 turns it off): the
+        learned actor is applied only where, besides the certificate, the model says its closed
+        loop is cheaper than the backup's (the discounted cost ``e^T Q e + R(u)`` over this
+        horizon from the state and its extrapolation points, RK4 on the model; cheaper by 0.1 %
+        in total to switch on, within 0.2 % to stay on; a safe-policy-improvement test: Thomas,
+        Theocharous & Ghavamzadeh, ICML 2015; Laroche, Trichelair & Tachet des Combes, ICML 2019).
+        After learning, :meth:`policy` is the policy applied at the end (the backup if the
+        learned actor was not certified there).
+    known_weights : mapping, sequence or None
+        A known answer for the critic weights, drawn dashed in ``critic.png`` (not used by the
+        learning): a mapping from basis label to value (e.g. ``{"e_x1^2": 0.5, "e_x2^2": 1.0}``;
+        drawn on every segment whose basis has that label) or a list in the basis order (drawn
+        on the segments whose basis has that many weights).
+    exploration : dict, Exploration or None
+        Probing signal during ``learn`` (keys ``amplitude``, ``frequencies``, ``until``, ``seed``).
     sliding_hold : bool
         Deployments (``run``) with event sampling under the model rule (default True): where
         the held input of a nearly bang-bang policy chatters about its switching surface

@@ -128,3 +128,19 @@ def test_learning_result_shapes():
     import dataclasses
     with pytest.raises(dataclasses.FrozenInstanceError):
         res.cost = 0.0
+
+
+def test_every_parameter_of_the_barrier_controller_is_documented():
+    # a merge once dropped six parameters' entries from the class docstring (numpydoc
+    # "Parameters"); every keyword of __init__ must have its "name :" entry
+    import inspect
+    import re
+
+    from ltlplan.control.actor_critic import BarrierActorCritic
+
+    doc = BarrierActorCritic.__doc__ or ""
+    names = {n for line in re.findall(r"^    (\w+(?:, \w+)*) :", doc, flags=re.M)
+             for n in line.split(", ")}
+    params = [p for p in inspect.signature(BarrierActorCritic.__init__).parameters if p != "self"]
+    missing = [p for p in params if p not in names]
+    assert not missing, f"undocumented parameters: {missing}"
