@@ -131,7 +131,10 @@ class Cluster:
                     os.killpg(p.pid, signal.SIGTERM)
                 except ProcessLookupError:
                     pass
-        deadline = time.monotonic() + 60
+        # SIGTERM, then SIGKILL after a short grace: a worker whose scheduler is gone can keep
+        # retrying its connection (death timeout START) and used to hold every test run's
+        # teardown for the whole 60 s this waited; no test here checks a graceful shutdown
+        deadline = time.monotonic() + 5
         for p in self.procs.values():
             try:
                 p.wait(timeout=max(0.1, deadline - time.monotonic()))
