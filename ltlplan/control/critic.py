@@ -669,6 +669,7 @@ class CriticEngine:
         dp = omp @ th + r
         rms = float(np.sqrt(np.mean(dp * dp)))
         rr = float(np.sqrt(np.mean(r * r)))
+        rel = rms / rr if rr > 0 else (0.0 if rms == 0 else math.inf)
         if gflat is not None and gflat.size:
             G = gflat.reshape(self.p, self.p)
             rho_p = 1.0 + self.nu * np.einsum("ni,ij,nj->n", omp, G, omp)
@@ -676,6 +677,5 @@ class CriticEngine:
             rho_p = 1.0 + self.nu * np.einsum("ni,ni->n", omp, omp)
         M1 = (omp / rho_p[:, None]).T @ omp / omp.shape[0]
         if not np.all(np.isfinite(M1)):     # regressors too large to square (a model that overflows)
-            return rms, (rms / rr if rr > 0 else math.nan), math.nan
-        rank = float(np.linalg.eigvalsh(0.5 * (M1 + M1.T))[0])
-        return rms, (rms / rr if rr > 0 else (0.0 if rms == 0 else math.inf)), rank
+            return rms, rel, math.nan
+        return rms, rel, float(np.linalg.eigvalsh(0.5 * (M1 + M1.T))[0])

@@ -279,9 +279,7 @@ class _Runner:
             raise _Stop("no-plan", f"replanning from co-safe state {self.q} at t = {self.t:.3f} s "
                                    f"failed ({reason}): {exc}") from exc
         for w in getattr(p, "warnings", ()) or ():
-            if w not in self.warnings:
-                self.warnings.append(str(w))
-                _log.warning("%s", w)
+            self.warn(str(w))
         if first:
             self.plan = p
         else:
@@ -372,6 +370,10 @@ class _Runner:
              "(its gain is high for this safe set: Q weighs the barrier coordinates, which "
              "stretch as the set shrinks); lower controller.params.Q or raise input_bound "
              "(README, \"Events that chatter\")")
+        self.warn(w)
+
+    def warn(self, w: str) -> None:
+        """Record a warning of the run once (``report.json``, the log)."""
         if w not in self.warnings:
             self.warnings.append(w)
             _log.warning("%s", w)
@@ -755,8 +757,9 @@ def _fail_quietly(writer, mission, message: str, reason: str, *, exit_code: int 
 
 def _unreached_modes(mission, stages) -> list[str]:
     """Warnings for stages whose target (a constant reference) the input cannot stabilise to
-    first order: a mode of the linearisation ``A = df/dx(z)``, ``B = g(z)`` with
-    ``Re(lambda) >= 0`` that ``B`` does not reach (the PBH test, rank ``[A - lambda I, B] < n``).
+    first order: a mode of the linearisation ``(A, B)`` at ``z`` and its least-squares holding
+    input ``u0 = -g(z)^+ f(z)`` (:meth:`ControlAffine.linearize`) with ``Re(lambda) >= 0`` that
+    ``B = g(z)`` does not reach (the PBH test, rank ``[A - lambda I, B] < n``).
     A typo in ``system.g`` (an input that acts on nothing) otherwise shows only as a stage that
     times out; a nonholonomic plant (a unicycle) is flagged too, and rightly: the LQR warm start
     cannot stabilise such a target either, whatever a nonlinear controller could do."""
@@ -772,12 +775,10 @@ def _unreached_modes(mission, stages) -> list[str]:
             continue
         seen.add(z.tobytes())
         n = z.size
-        h = 1e-6 * np.maximum(1.0, np.abs(z))
         try:
             with np.errstate(all="ignore"):
-                A = np.column_stack([(sysm.f(z + h[i] * np.eye(n)[i]) - sysm.f(z - h[i] * np.eye(n)[i]))
-                                     / (2.0 * h[i]) for i in range(n)])
-                B = np.asarray(sysm.g(z), dtype=float).reshape(n, -1)
+                gz = np.asarray(sysm.g(z), dtype=float).reshape(n, -1)
+                A, B = sysm.linearize(z, -np.linalg.pinv(gz) @ sysm.f(z))
         except Exception:  # noqa: BLE001 - a model that cannot be evaluated is reported elsewhere
             continue
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
@@ -794,11 +795,11 @@ def _unreached_modes(mission, stages) -> list[str]:
             lams = ", ".join(f"{v.real:.3g}" + (f"{v.imag:+.3g}j" if abs(v.imag) > 1e-12 else "")
                              for v in sorted(set(np.round(bad, 9)), key=lambda c: (c.real, c.imag)))
             name = getattr(st, "trajectory", None) or getattr(st, "goal", None) or "the target"
-            gz = "g(z) = 0: the input acts on nothing there" if not np.any(B) else \
+            why = "g(z) = 0: the input acts on nothing there" if not np.any(B) else \
                 "the input does not reach them"
             out.append(f"stage {st.index} ({name} at {_fmt_vec(z)}): the linearisation there has "
                        f"modes the input cannot stabilise (eigenvalue(s) {lams} of df/dx with "
-                       f"rank [A - lambda I, g(z)] < {n}; {gz}); the LQR warm start cannot hold "
+                       f"rank [A - lambda I, g(z)] < {n}; {why}); the LQR warm start cannot hold "
                        "this target; check system.g (and system.f) if that is not intended")
     return out
 
@@ -814,9 +815,7 @@ def _execute(runner: _Runner, wall0: float) -> MissionResult:
     probe = _build_controller(mission)
     runner.input_bound = _input_bound(probe)
     for w in _unreached_modes(mission, plan.stages):
-        if w not in runner.warnings:
-            runner.warnings.append(w)
-            _log.warning("%s", w)
+        runner.warn(w)
     try:
         # the first letter, at t0 (the plan starts before it is read)
         stages = list(plan.stages)
