@@ -17,6 +17,11 @@ sampling, the defaults), then the learned policy is deployed from ``x0`` for ``-
 
 Costs are the undiscounted ``int (e_s^T Q e_s + R(u)) dt`` of the deployed run.
 
+``--chatter``: the paper's ``Q = 800`` in a hexagon of half-width 2.5 (a nearly bang-bang
+policy, README "Events that chatter"), deployed from three starts with the sliding hold off and
+on, against the continuous policy and the best periodic sampler within 1 % of the sliding hold's
+cost; printed first.
+
 ``--hold-model-error 0,0.01,0.1,0.3,1`` (seconds): the model-based hold (``PredictedHold``) of
 the paper example (its circle) and of regulation (its second point) with a wrong model in the
 prediction only (its f, then its g, scaled by ``1 + err``; the plant stays exact; a patch of
@@ -286,6 +291,28 @@ def hold_model_error_rows(errors, learn: float = 10.0, hold: float = 5.0, kinds=
     return rows
 
 
+def chatter_rows(starts=((0.3, 0.2), (1.0, -1.0), (-0.5, 1.0)), Q=800.0, duration=3.0):
+    """The paper plant towards (-1.0985, -1.0985) in a hexagon of half-width 2.5 with the paper's
+    Q (README "Events that chatter"): deployed from the LQR warm start, sliding hold off and on,
+    against the continuous policy and the best periodic sampler at the sliding hold's cost."""
+    hexagon = Polytope(np.array([[1.0, 0.0], [0.5, 0.866], [-0.5, 0.866]]), -2.5 * np.ones(3), 2.5 * np.ones(3))
+    prob = TrackingProblem(get_model("paper"), Reference.constant([-1.0985, -1.0985]), hexagon, tolerance=0.6)
+    rows = []
+    for x0 in starts:
+        x0 = np.asarray(x0, dtype=float)
+        row = dict(x0=tuple(float(v) for v in x0))
+        for slide in (False, True):
+            ctrl = BarrierActorCritic(Q=Q, sliding_hold=slide)
+            r = ctrl.run(prob, x0, duration, warm_start=True)
+            row[slide] = (r.n_events, r.n_steps, r.cost, r.min_inter_event_time)
+        co = ctrl.run(prob, x0, duration, sampling="continuous")
+        row["continuous"] = (co.n_steps, co.cost)
+        P, per = best_period(ctrl, prob, x0, duration, 1.01 * row[True][2])
+        row["periodic"] = (per.n_events if per else None, P, per.cost if per else math.nan)
+        rows.append(row)
+    return rows
+
+
 def _frac(p):
     return "-" if p is None else f"{p[0]}/{p[1]} = {p[0] / p[1]:.2f}"
 
@@ -310,6 +337,9 @@ def main(argv=None) -> int:
                     help="comma-separated relative model errors (e.g. 0,0.01,0.03,0.1): the "
                          "model-based hold with its prediction's f, then g, scaled by 1 + err "
                          "(the paper example's and regulation's hold); printed first")
+    ap.add_argument("--chatter", action="store_true",
+                    help="first: the paper's Q = 800 in a small hexagon (a nearly bang-bang policy), "
+                         "sliding hold off / on, continuous, best periodic (README 'Events that chatter')")
     ap.add_argument("--no-missions", action="store_true")
     ap.add_argument("--no-sub-problems", action="store_true")
     a = ap.parse_args(argv)
@@ -326,6 +356,18 @@ def main(argv=None) -> int:
             iet = f"{r['min_iet']:.3g}" if math.isfinite(r["min_iet"]) else "-"
             print(f"| {r['name']} | {err} | {_frac((r['events'], r['steps']))} | {iet} | "
                   f"{r['margin']:.3f} / {r['tol']:g} | {r['kept']} | {','.join(r['rules'])} |", flush=True)
+        print()
+    if a.chatter:
+        print("the paper plant towards (-1.1, -1.1) in a hexagon of half-width 2.5, Q = 800, 3 s "
+              "deployed from the LQR warm start\n")
+        print("| x0 | sliding hold off: events/steps, cost, min iet | on: events/steps, cost, min iet "
+              "| continuous: steps, cost | best periodic within 1 % of 'on': samples (period), cost |")
+        print("|---|---|---|---|---|")
+        for r in chatter_rows():
+            cells = [f"{_frac(v[:2])}, {v[2]:.5g}, {v[3]:.3g} s" for v in (r[False], r[True])]
+            c, p = r["continuous"], r["periodic"]
+            print(f"| {r['x0']} | {cells[0]} | {cells[1]} | {c[0]}, {c[1]:.5g} | "
+                  f"{p[0]} ({p[1]:.3g} s), {p[2]:.5g} |", flush=True)
         print()
     if not a.no_sub_problems:
         print(f"events vs periodic sampling at equal cost (deployed {a.run:g} s from x0 after "

@@ -37,3 +37,13 @@ def test_wrong_prediction_changes_only_the_prediction(events):
     wrong = events._wrong_prediction("drift", 0.1)
     sol = wrong(other, (0.0, 1.0), np.array([1.0]))
     assert calls and wrong.patched == 0 and abs(sol.y[0, -1] - np.exp(-1.0)) < 1e-3
+
+
+def test_chatter_table_compares_the_sliding_hold_with_its_peers_in_one_run(events):
+    (row,) = events.chatter_rows(starts=((0.3, 0.2),))
+    off, on = row[False], row[True]
+    assert off[0] >= 0.9 * off[1] and on[0] < 0.5 * on[1] and on[0] <= 0.1 * off[0]
+    assert on[2] <= off[2]
+    n_per, period, cost_per = row["periodic"]
+    assert n_per is not None and cost_per <= 1.01 * on[2] and period > 0
+    assert row["continuous"][0] > on[1]
