@@ -1,0 +1,74 @@
+# The documentation site: `mkdocs build --strict` (CI builds it; see .ci/run).
+# MkDocs + Material: the pages are Markdown like the README, the API pages are generated from the
+# numpydoc docstrings by mkdocstrings-python (docs/hooks.py lists each package's public names).
+site_name: ltlplan
+site_description: Temporal-logic missions to plans, run by a safe, intermittent, learning controller
+repo_name: ltlplan
+docs_dir: docs
+strict: true
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+  links:
+    not_found: warn
+    anchors: warn
+    unrecognized_links: warn
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.indexes
+    - toc.follow
+    - content.code.copy
+    - search.suggest
+
+hooks:
+  - docs/hooks.py
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: false
+            show_symbol_type_heading: true
+            members_order: source
+            merge_init_into_class: true
+            separate_signature: true
+            show_signature_annotations: false
+            filters: ["!^_"]
+            heading_level: 2
+
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - attr_list
+  - pymdownx.superfences
+  - pymdownx.highlight
+  - pymdownx.details
+
+exclude_docs: |
+  hooks.py
+
+nav:
+  - Home: index.md
+  # - Tutorial: tutorial/index.md   (issue 25: "write your first mission"; its YAML blocks run as tests)
+  - Library API:
+      - api/index.md
+      - ltlplan.logic: api/logic.md
+      - ltlplan.automata: api/automata.md
+      - ltlplan.planning: api/planning.md
+      - ltlplan.control: api/control.md
+      - ltlplan.mission: api/mission.md
+      - ltlplan.execute: api/execute.md
+      - ltlplan.campaign: api/campaign.md
