@@ -105,7 +105,14 @@ def _unquote(s: str) -> str:
 
 
 class _Parser:
-    def __init__(self, text: str) -> None:
+    """``deterministic=False`` (Büchi automata): several ``Start:`` lines and overlapping
+    edges are allowed; ``max_states``: more states (declared, or numbered) is an error
+    raised before anything is allocated for them."""
+
+    def __init__(self, text: str, *, deterministic: bool = True,
+                 max_states: int | None = None) -> None:
+        self.deterministic = deterministic
+        self.max_states = max_states
         self.toks = _tokens(text)
         self.i = 0
         self.bdd = BDD()
@@ -115,6 +122,11 @@ class _Parser:
         self.num_sets = 0
 
     # -- helpers
+    def check_count(self, n: int, tok: _Tok) -> None:
+        if self.max_states is not None and n > self.max_states:
+            raise self.fail(f"{n:,} states exceed the limit of {self.max_states:,} "
+                            f"(max_states)", tok)
+
     @property
     def tok(self) -> _Tok:
         return self.toks[self.i]
@@ -253,18 +265,22 @@ class _Parser:
         n_states: int | None = None
         start: list[int] = []
         acceptance: tuple | None = None
+        acceptance_at = None
+        properties: set[str] = set()
         name = None
         aps_done = False
         while self.tok.kind == "header":
             h = self.tok
             self.i += 1
             if h.text == "States:":
+                n_tok = self.tok
                 n_states = self.int_("the number of states")
+                self.check_count(n_states, n_tok)
             elif h.text == "Start:":
                 start.append(self.int_("the initial state"))
                 if self.tok.kind == "punct" and self.tok.text == "&":
                     raise self.fail("alternating automata (Start: with &) are not supported")
-                if len(start) > 1:
+                if len(start) > 1 and self.deterministic:
                     raise self.fail("several initial states: the automaton is not deterministic",
                                     h)
             elif h.text == "AP:":
@@ -286,12 +302,15 @@ class _Parser:
                 a = self.take("alias")
                 self.aliases[a.text] = self.label()
             elif h.text == "Acceptance:":
+                acceptance_at = (h.line, h.col)
                 self.num_sets = self.int_("the number of acceptance sets")
                 acceptance = self.acc()
             elif h.text == "name:":
                 name = _unquote(self.take("string").text)
             else:  # tool:, acc-name:, properties:, controllable-AP:, ... : skipped
                 while self.tok.kind not in ("header", "marker", "eof"):
+                    if h.text == "properties:":
+                        properties.add(self.tok.text)
                     self.i += 1
         if self.tok.kind == "marker" and self.tok.text != "--BODY--" or self.tok.kind != "marker":
             raise self.fail(f"expected a header or --BODY--, found {self.tok.text or 'end of input'!r}")
@@ -310,6 +329,7 @@ class _Parser:
                 self.take("punct", "]")
             q_tok = self.tok
             q = self.int_("a state number")
+            self.check_count(q + 1, q_tok)
             if n_states is not None and q >= n_states:
                 raise self.fail(f"state {q} is out of range (States: {n_states})", q_tok)
             if q in states:
@@ -340,26 +360,27 @@ class _Parser:
                     implicit += 1
                 t_tok = self.tok
                 t = self.int_("a target state")
+                self.check_count(t + 1, t_tok)
                 if self.tok.kind == "punct" and self.tok.text == "&":
                     raise self.fail("alternating automata (& between targets) are not supported")
                 if n_states is not None and t >= n_states:
                     raise self.fail(f"target state {t} is out of range (States: {n_states})",
                                     t_tok)
                 m = self.marks() | state_marks
-                if b.and_(covered, g) != 0:
+                if self.deterministic and b.and_(covered, g) != 0:
                     raise self.fail(f"state {q} has two edges on the same letter: the automaton "
                                     f"is not deterministic", e_tok)
                 covered = b.or_(covered, g)
                 if g != 0:
                     edges.append((t, g, m))
-            states[q] = {"edges": edges, "line": h.line}
+            states[q] = {"edges": edges, "line": h.line, "marks": state_marks}
         self.take("marker", "--END--")
         n = n_states if n_states is not None else (max(
             [q for q in states] + [t for s in states.values() for t, _, _ in s["edges"]]
             + start, default=-1) + 1)
         for q in range(n):
-            states.setdefault(q, {"edges": [], "line": None})
-        return {"aps": list(self.aps), "level_of_ap": list(self.level_of_ap), "n": n,
+            states.setdefault(q, {"edges": [], "line": None, "marks": frozenset()})
+        return {"starts": start, "acceptance_at": acceptance_at, "properties": properties, "aps": list(self.aps), "level_of_ap": list(self.level_of_ap), "n": n,
                 "start": start[0] if start else None, "acceptance": acceptance,
                 "states": states, "bdd": b, "name": name}
 

@@ -1,0 +1,261 @@
+"""Büchi automata of LTL formulas: languages against the lasso semantics, sizes, HOA."""
+
+from __future__ import annotations
+
+import pathlib
+import sys
+import time
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ltlplan.automata import BuchiAutomaton, translate_buchi
+from ltlplan.errors import AutomatonTooLargeError, HOAError, InvalidArgumentError
+from ltlplan.logic import holds_lasso, parse
+from ltlplan.logic.printing import to_string
+
+sys.path.insert(0, str(pathlib.Path(__file__).parent.parent / "logic"))
+from logic_strategies import SEM_ATOMS, formulas, lassos  # noqa: E402
+
+HC = list(HealthCheck)
+WORDS = st.lists(lassos, min_size=8, max_size=8)
+
+
+def _check_language(f, words, state_based):
+    a = translate_buchi(f, state_based=state_based)
+    assert (a.num_sets == 1) if state_based else True
+    for u, v in words:
+        want = holds_lasso(f, u, v)
+        assert a.accepts_lasso(u, v) == want, (to_string(f), state_based, u, v, a.to_hoa())
+    return a
+
+
+# -- the language: the automaton accepts u v^omega iff the reference semantics says it holds ---
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=HC)
+@given(formulas(SEM_ATOMS, max_leaves=9), WORDS)
+def test_state_based_language(f, words):
+    _check_language(f, words, True)
+
+
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=HC)
+@given(formulas(SEM_ATOMS, max_leaves=9), WORDS)
+def test_generalized_language_and_degeneralized(f, words):
+    a = _check_language(f, words, False)
+    d = a.degeneralize()
+    assert d.state_based and d.num_sets == 1
+    for u, v in words:
+        assert d.accepts_lasso(u, v) == a.accepts_lasso(u, v)
+
+
+@pytest.mark.slow
+@settings(max_examples=1000, deadline=None, derandomize=True, suppress_health_check=HC)
+@given(formulas(SEM_ATOMS, max_leaves=14), WORDS, st.booleans())
+def test_language_large(f, words, state_based):
+    """8,000 formula/word pairs on larger formulas (about 40 s)."""
+    _check_language(f, words, state_based)
+
+
+@pytest.mark.parametrize("text, accepted, rejected", [
+    ("G F p", ([], [{"p"}, set()]), ([{"p"}], [set()])),
+    ("F G p", ([set(), {"p"}], [{"p"}]), ([], [{"p"}, set()])),
+    ("G (p -> F q)", ([{"p"}], [{"q"}, set()]), ([{"q"}], [{"p"}])),
+    ("G F p -> G F q", ([], [{"p"}, {"q"}]), ([], [{"p"}])),
+    ("p U q", ([{"p"}, {"q"}], [set()]), ([], [{"p"}])),
+    ("p W q", ([], [{"p"}]), ([{"p"}, set()], [{"q"}])),
+    ("p M q", ([{"q"}], [{"p", "q"}]), ([], [{"q"}])),
+    ("X X p", ([set(), set(), {"p"}], [set()]), ([set(), {"p"}], [set()])),
+])
+def test_hand_checked_words(text, accepted, rejected):
+    for sb in (True, False):
+        a = translate_buchi(text, state_based=sb)
+        assert a.accepts_lasso(*accepted) and holds_lasso(parse(text), *accepted)
+        assert not a.accepts_lasso(*rejected) and not holds_lasso(parse(text), *rejected)
+
+
+def test_atoms_outside_the_formula_are_ignored():
+    a = translate_buchi("G F p")
+    assert a.accepts_lasso([{"zz"}], [{"p", "other"}])
+    assert a.successors(0, {"p", "zz"}) == a.successors(0, {"p"})
+
+
+# -- sizes (Spot's ltl2tgba -B / ltl2tgba in the comments) ------------------------------------
+@pytest.mark.parametrize("text, buchi, tgba", [
+    ("G F a", 2, 1),            # Spot: 2, 1
+    ("F G a", 2, 2),            # Spot: 2, 2
+    ("G F a & G F b", 3, 1),    # Spot: 3, 1 (2 sets)
+    ("G (a -> F b)", 2, 2),     # Spot: 2, 2
+    ("G F a -> G F b", 5, 4),   # Spot: 4 (-B)
+    ("F a", 2, 2),
+    ("a U b", 2, 2),
+    ("G a", 1, 1),
+    ("true", 1, 1),
+    ("false", 1, 1),
+])
+def test_sizes(text, buchi, tgba):
+    assert translate_buchi(text).num_states <= buchi
+    assert translate_buchi(text, state_based=False).num_states <= tgba
+
+
+def test_generalized_sets():
+    a = translate_buchi("G F a & G F b & G F c", state_based=False)
+    assert (a.num_states, a.num_sets) == (1, 3)
+    assert translate_buchi("G F a & G F b & G F c").num_states == 4
+
+
+def test_empty_language():
+    for text in ("false", "G a & F !a", "F G a & G F !a"):
+        a = translate_buchi(text)
+        assert a.is_empty() and a.num_states == 1 and a.num_edges == 0
+    assert not translate_buchi("G F a").is_empty()
+
+
+def test_ten_recurrences_under_a_second():
+    f = " & ".join(f"G F p{i}" for i in range(10))
+    # CPU time of this process: the machine running the suite may be shared
+    t = time.process_time()
+    g = translate_buchi(f, state_based=False)
+    t1 = time.process_time()
+    b = translate_buchi(f)
+    t2 = time.process_time()
+    assert t1 - t < 1.0 and t2 - t1 < 1.0, (t1 - t, t2 - t1)
+    assert (g.num_states, g.num_sets) == (1, 10)
+    assert b.num_states == 11
+    everything = [{f"p{i}" for i in range(10)}]
+    assert b.accepts_lasso([], everything) and g.accepts_lasso([], everything)
+    assert not b.accepts_lasso([], [{f"p{i}" for i in range(9)}])
+
+
+def test_limits_and_bad_arguments():
+    with pytest.raises(AutomatonTooLargeError) as e:
+        translate_buchi(" & ".join(f"F p{i}" for i in range(8)), max_states=10)
+    assert e.value.limit == 10
+    with pytest.raises(InvalidArgumentError, match="max_states"):
+        translate_buchi("F p", max_states=0)
+    with pytest.raises(InvalidArgumentError, match="nested"):
+        translate_buchi("X " * 500 + "p")
+    with pytest.raises(TypeError):
+        translate_buchi(3)  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgumentError, match="loop"):
+        translate_buchi("F p").accepts_lasso([{"p"}], [])
+    with pytest.raises(TypeError, match="letter"):
+        translate_buchi("F p").accepts_lasso([], ["p"])
+
+
+# -- HOA ------------------------------------------------------------------------------------
+def test_hoa_headers():
+    b = translate_buchi("G F a & G F b").to_hoa()
+    assert "acc-name: Buchi\nAcceptance: 1 Inf(0)\n" in b and "state-acc" in b
+    assert "State: 0 {0}" in b or "{0}\n" in b
+    g = translate_buchi("G F a & G F b", state_based=False).to_hoa()
+    assert "acc-name: generalized-Buchi 2\nAcceptance: 2 Inf(0)&Inf(1)\n" in g
+    assert "trans-acc" in g and "{0 1}" in g
+    s = translate_buchi("G a", state_based=False).to_hoa()
+    assert "acc-name: all\nAcceptance: 0 t\n" in s
+
+
+@settings(max_examples=80, deadline=None, derandomize=True, suppress_health_check=HC)
+@given(formulas(SEM_ATOMS, max_leaves=8), st.booleans(), WORDS)
+def test_hoa_round_trip(f, state_based, words):
+    a = translate_buchi(f, state_based=state_based)
+    b = BuchiAutomaton.from_hoa(a.to_hoa())
+    assert b.to_hoa() == a.to_hoa()
+    assert (b.num_states, b.num_sets, b.state_based, b.formula) == \
+        (a.num_states, a.num_sets, a.state_based, a.formula)
+    for u, v in words:
+        assert b.accepts_lasso(u, v) == a.accepts_lasso(u, v)
+
+
+SPOT_STYLE = """HOA: v1
+name: "G F a -> G F b"
+States: 3
+Start: 0
+AP: 2 "b" "a"
+Alias: @b 0
+acc-name: Buchi
+Acceptance: 1 Inf(0)
+properties: trans-labels explicit-labels state-acc complete
+--BODY--
+State: 0
+[t] 0
+[!1] 1
+[@b] 2
+State: 1 /* FG !a */
+[!1] 1
+State: 2 {0}
+[@b] 2
+[!@b] 0
+--END--
+"""
+
+
+def test_reads_a_nondeterministic_spot_style_automaton():
+    a = BuchiAutomaton.from_hoa(SPOT_STYLE)
+    assert a.atoms == ("a", "b") and a.num_states == 3 and a.state_based
+    assert a.accepting == frozenset({1, 2}) or a.accepting == frozenset({2})
+    f = parse("G F a -> G F b")
+    for u, v in [([], [{"a"}]), ([], [{"a"}, {"b"}]), ([{"a"}], [set()]), ([], [{"a", "b"}])]:
+        # state 1 has no mark: only b-recurrence is accepted by this (weaker) automaton
+        assert a.accepts_lasso(u, v) == holds_lasso(parse("G F b"), u, v)
+    assert a.formula == f
+
+
+def test_reads_several_initial_states_and_implicit_labels():
+    text = """HOA: v1
+States: 2
+Start: 0
+Start: 1
+AP: 1 "p"
+Acceptance: 2 Inf(1) & Inf(0)
+--BODY--
+State: 0 {0 1}
+0
+1
+State: 1
+[0] 1 {0}
+[!0] 1 {1}
+--END--"""
+    a = BuchiAutomaton.from_hoa(text)
+    assert a.num_sets == 2 and not a.state_based
+    assert a.accepts_lasso([], [set()])           # from state 0: !p loops on 0 with both sets
+    assert a.accepts_lasso([], [{"p"}, set()])    # state 1 alternating
+    assert not a.accepts_lasso([{"p"}], [{"p"}])  # p goes to 1, which then needs !p
+
+
+@pytest.mark.parametrize("text, message", [
+    ("HOA: v1\nStates: 10000000000000\nStart: 0\nAcceptance: 1 Inf(0)\n--BODY--\n--END--",
+     "exceed the limit"),
+    ("HOA: v1\nStart: 0\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0\n[t] 99999999999\n--END--",
+     "exceed the limit"),
+    ("HOA: v1\nStates: 1\nStart: 0\nAcceptance: 1 Fin(0)\n--BODY--\nState: 0\n--END--",
+     "generalized Büchi"),
+    ("HOA: v1\nStates: 1\nStart: 0\nAcceptance: 2 Inf(0) | Inf(1)\n--BODY--\n--END--",
+     "generalized Büchi"),
+    ("HOA: v1\nStates: 1\nStart: 0 & 1\nAcceptance: 1 Inf(0)\n--BODY--\n--END--",
+     "alternating"),
+    ("HOA: v2\n", "version"),
+])
+def test_hoa_errors(text, message):
+    with pytest.raises(HOAError, match=message):
+        BuchiAutomaton.from_hoa(text)
+
+
+def _chain(n: int) -> str:
+    body = "\n".join(f"State: {q}{' {0}' if q == n - 1 else ''}\n[0] {(q + 1) % n}\n[!0] {q}"
+                     for q in range(n))
+    return (f"HOA: v1\nStates: {n}\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n"
+            f"--BODY--\n{body}\n--END--\n")
+
+
+def test_from_hoa_is_linear():
+    times = []
+    for n in (5_000, 20_000):
+        text = _chain(n)
+        t = time.process_time()
+        a = BuchiAutomaton.from_hoa(text)
+        times.append(time.process_time() - t)
+        assert a.num_states == n
+    assert times[1] < 4.0, times  # 20,000 states, 600 KB
+    assert times[1] < 8 * times[0] + 0.05, times  # 4x the text: linear is ~4x, quadratic ~16x
+    with pytest.raises(HOAError, match="limit"):
+        BuchiAutomaton.from_hoa(_chain(100), max_states=99)
