@@ -8,7 +8,8 @@ import sys
 from typing import Any
 
 __all__ = ["quiet_early_signals", "end_early_signals", "note_signal", "received_signal", "quiet_unraisable_signals",
-           "forget_signals"]
+           "forget_signals", "pending_signal", "clear_pending", "command_running",
+           "set_command_running"]
 
 #: SIGINT / SIGTERM received since the command line started (see :func:`received_signal`)
 _received: list[int] = []
@@ -35,6 +36,26 @@ def received_signal() -> int | None:
     internal error or bad input.
     """
     return _received[0] if _received else None
+
+
+def pending_signal() -> int | None:
+    """The first signal noted and not yet seen to end the run (:func:`clear_pending`), or None."""
+    return _pending[0] if _pending else None
+
+
+def clear_pending() -> None:
+    """The pending signals are being handled (:func:`ltlplan.execute.signals.acknowledge`)."""
+    _pending.clear()
+
+
+def command_running() -> bool:
+    """Whether :func:`ltlplan.cli.main` is running (a signal since it started is the run's)."""
+    return _command[0]
+
+
+def set_command_running(running: bool) -> None:
+    """:func:`ltlplan.cli.main` starts (``True``) or ends (``False``) a command."""
+    _command[0] = bool(running)
 
 
 def forget_signals() -> None:

@@ -83,7 +83,6 @@ def test_at_most_3_files_over_800_lines(measured):
     assert len(measured.long_files) <= 3, house.report(measured)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 21: not met yet")
 def test_the_cli_is_a_package_on_top(measured):
     """``ltlplan.cli`` is a package, and nothing outside it imports it (at any level)."""
     assert (ROOT / "ltlplan" / "cli" / "__init__.py").is_file()

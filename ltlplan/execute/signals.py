@@ -27,6 +27,8 @@ import signal
 import threading
 from typing import Iterator
 
+from .._startup import clear_pending, command_running, interrupt, note_signal, pending_signal
+
 __all__ = ["Terminated", "handle_signals", "deferred", "exit_code_of", "raise_pending", "acknowledge"]
 
 
@@ -48,8 +50,6 @@ def exit_code_of(exc: BaseException) -> int:
 
 
 def _raise_terminated(signum, frame):
-    from .._startup import note_signal
-
     note_signal(signum)
     raise Terminated(signum)
 
@@ -68,11 +68,9 @@ def raise_pending() -> None:
     >>> with handle_signals():
     ...     raise_pending()  # no signal arrived: nothing happens
     """
-    from .._startup import _pending
-
-    if _pending and _main_thread():
-        signum = _pending[0]
-        _pending.clear()
+    signum = pending_signal()
+    if signum is not None and _main_thread():
+        clear_pending()
         if signum == signal.SIGINT:
             raise KeyboardInterrupt
         raise Terminated(signum)
@@ -80,9 +78,7 @@ def raise_pending() -> None:
 
 def acknowledge() -> None:
     """The interruption is being handled: :func:`raise_pending` does not raise it again."""
-    from .._startup import _pending
-
-    _pending.clear()
+    clear_pending()
 
 
 _depth = [0]  # how deep handle_signals blocks are nested
@@ -100,9 +96,7 @@ def handle_signals() -> Iterator[None]:
         return
     old_int = signal.getsignal(signal.SIGINT)
     old_term = signal.getsignal(signal.SIGTERM)
-    from .._startup import _command, interrupt
-
-    if _depth[0] == 0 and not _command[0]:
+    if _depth[0] == 0 and not command_running():
         acknowledge()  # a library caller's earlier signals are not this run's
     _depth[0] += 1
     if old_int is not signal.SIG_IGN:
@@ -130,8 +124,6 @@ def deferred(reraise: bool = True) -> Iterator[list[int]]:
     old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
 
     def hold(signum, frame):
-        from .._startup import note_signal
-
         note_signal(signum)
         pending.append(signum)
 

@@ -190,7 +190,7 @@ def test_networkx_and_dot_quote_odd_atoms():
 def test_streamed_writers_equal_the_documents(text):
     import json as _json
 
-    from ltlplan.automata._cli import format_text, iter_text
+    from ltlplan.cli.translate import format_text, iter_text
 
     a = translate(text)
     assert _json.loads("\n".join(a.iter_json())) == a.to_dict() == _json.loads(a.to_json())
@@ -220,7 +220,7 @@ def test_streamed_guards_are_the_edge_covers(text):
     every format's guard of every edge is the text of the edge's cover, computed per edge."""
     import json as _json
 
-    from ltlplan.automata._cli import iter_text
+    from ltlplan.cli.translate import iter_text
 
     a = translate(text)  # the first two have targets reached by several paths (merged covers)
     tl, hl = a._literals("text"), a._literals("hoa")

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import ltlplan.execute as ex
-from ltlplan._run_cli import ProgressLine, parse_override
+from ltlplan.cli.run import ProgressLine
+from ltlplan.mission.overrides import parse_override
 from ltlplan.cli import main
 from ltlplan.report import read_trace_csv
 

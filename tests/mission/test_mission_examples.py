@@ -59,7 +59,7 @@ def test_paper_example_numbers():
 def test_check_summary_of_a_one_state_plant_reads_well():
     """`1 state`, `1 row`, and no `-0` (probe, session 4: `1 states`, `1 rows`, `z0 = [3.5, 1,
     -0, 0.45]` for a circle's velocity at phase 0)."""
-    from ltlplan.mission._cli import summary
+    from ltlplan.cli.mission import summary
     from ltlplan.mission.loader import load_mission_text
 
     m = load_mission_text("""

@@ -194,7 +194,7 @@ def test_run_row_never_raises(tmp_path):
 
 
 def test_reproduce_args_round_trip():
-    from ltlplan._run_cli import parse_override
+    from ltlplan.mission.overrides import parse_override
 
     values = {"a.b": 0.1 + 0.2, "c.d": 1e-5, "e.f": -2.0, "g.h": "lqr", "i.j": True, "k.l": 7,
               "m.n": "yes", "o.p": None}

@@ -82,7 +82,7 @@ def test_early_signal_exits_cleanly(tmp_path, sig, code, delay):
 #: (as a Cython extension's module set-up does with a KeyboardInterrupt raised while it is
 #: imported), or raised in a weakref callback, where Python can only print it as "Exception
 #: ignored in ..." (as in the import system's module locks)
-SWALLOW = ("import os, signal, sys, weakref, ltlplan._run_cli as rc; load = rc.load_with_overrides\n"
+SWALLOW = ("import os, signal, sys, weakref, ltlplan.cli.run as rc; load = rc.load_with_overrides\n"
            "def kill(*_):\n"
            "    os.kill(os.getpid(), signal.SIGTERM); [0 for _ in range(10**5)]\n"
            "class O: pass\n"

@@ -1,8 +1,10 @@
 """Command line of ltlplan: ``main(argv=None) -> int`` with one error boundary.
 
-Sub-commands are registered by the stage that owns them, each in a small
-``_cli.py`` module with ``register(subparsers)``; the handler returns an exit
-code.  ``ltlplan MISSION.yaml [options]`` (no sub-command) runs the main job.
+Each sub-command is a module of this package with ``register(subparsers)``
+(:mod:`~ltlplan.cli.parse`, :mod:`~ltlplan.cli.translate`, :mod:`~ltlplan.cli.mission`,
+:mod:`~ltlplan.cli.plan`, :mod:`~ltlplan.cli.run`, :mod:`~ltlplan.cli.sweep`); the options they
+share are in :mod:`ltlplan.cli.options`.  A handler returns an exit code.  Nothing in the
+stages below imports this package.  ``ltlplan MISSION.yaml [options]`` (no sub-command) runs the main job.
 
 Exit codes: 0 success / mission satisfied, 1 mission ran but not satisfied,
 2 bad input (``ltlplan: error: ...``), 3 internal error (``ltlplan: internal error: ...``, a bug;
@@ -16,22 +18,24 @@ and a message on stderr, never a traceback (unless asked for), and numpy's float
 from __future__ import annotations
 
 import argparse
-import importlib
+import os
 import sys
+import traceback
+import warnings
 from typing import Sequence
 
-from . import __version__
-from .errors import LtlplanError
+from .. import __version__
+from .._startup import end_early_signals, forget_signals, received_signal, set_command_running
+from ..errors import LtlplanError
+from . import mission, parse, plan, run, sweep, translate
+from .options import describe_os_error
 
-#: modules that add a sub-command, in the order they are listed in ``--help``
-_COMMAND_MODULES = (
-    "ltlplan.logic._cli",       # parse
-    "ltlplan.automata._cli",    # translate
-    "ltlplan.mission._cli",     # schema, check
-    "ltlplan.planning._cli",    # plan
-    "ltlplan._run_cli",         # run (also the default: ltlplan MISSION.yaml)
-    "ltlplan.campaign._cli",    # sweep
-)
+__all__ = ["main", "build_parser", "describe_os_error", "EXIT_OK", "EXIT_UNSATISFIED",
+           "EXIT_BAD_INPUT", "EXIT_INTERNAL", "EXIT_INTERRUPTED"]
+
+#: the modules that add a sub-command (``register(subparsers)``), in ``--help``'s order:
+#: parse, translate, schema and check, plan, run (also the default: ltlplan MISSION.yaml), sweep
+_COMMANDS = (parse, translate, mission, plan, run, sweep)
 
 EXIT_OK, EXIT_UNSATISFIED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -64,14 +68,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="show the traceback of an internal error and numpy's warnings "
                              "(also LTLPLAN_DEBUG=1; may be given anywhere on the line)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in _COMMAND_MODULES:
-        try:
-            mod = importlib.import_module(name)
-        except ModuleNotFoundError as exc:  # a stage not built yet
-            if exc.name != name:
-                raise
-            continue
-        mod.register(sub)
+    for command in _COMMANDS:
+        command.register(sub)
     return parser
 
 
@@ -88,10 +86,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     # ltlplan works on small matrices: BLAS threads only add overhead, and on a busy machine a
     # 4x4 expm took 14 ms instead of 0.03 ms (3x slower missions).  Only effective before numpy
     # is first imported; the user's own setting wins.
-    import os
-
-    from ._startup import _command, end_early_signals, forget_signals
-
     if argv is not None:  # an in-process caller: a new command (a fresh process forgets nothing:
         forget_signals()  # a signal during its start-up is this command's)
     end_early_signals()
@@ -103,16 +97,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "--debug" in args_list[:cut]:
         debug = True
         args_list = [a for a in args_list[:cut] if a != "--debug"] + args_list[cut:]
-    import warnings
-
     with warnings.catch_warnings():
         if not debug:  # overflow/invalid values are handled where they matter (finite checks)
             warnings.simplefilter("ignore", RuntimeWarning)
-        _command[0] = True
+        set_command_running(True)
         try:
             return _guarded(args_list, debug)
         finally:
-            _command[0] = False
+            set_command_running(False)
 
 
 def _guarded(args_list: list[str], debug: bool) -> int:
@@ -120,8 +112,6 @@ def _guarded(args_list: list[str], debug: bool) -> int:
     SIGINT / SIGTERM that arrived is the exit code (130 / 143) even when something on its way
     swallowed the KeyboardInterrupt (the module set-up of Cython extensions, such as scipy's,
     drops exceptions raised in it) and the command went on to finish."""
-    from ._startup import received_signal
-
     code = _boundary(args_list, debug)
     signum = received_signal()
     if signum is not None and code not in (EXIT_INTERRUPTED, 143):  # 143: SIGTERM
@@ -162,8 +152,6 @@ def _after_signal(exc: BaseException) -> int | None:
     A signal raises KeyboardInterrupt (or SystemExit) wherever the interpreter is, and a library
     may turn it into another error: numpy reports a Ctrl-C during its import as ``ImportError:
     Importing the numpy C-extensions failed``, which would otherwise read as a bug (exit 3)."""
-    from ._startup import received_signal
-
     signum = received_signal()
     if signum is None or isinstance(exc, SystemExit) and exc.code == 128 + signum:
         return None
@@ -208,27 +196,6 @@ def _report(exc: BaseException, debug: bool) -> int:
     return EXIT_INTERNAL
 
 
-def describe_os_error(exc: OSError) -> str:
-    """``[Errno 13] Permission denied: 'x'`` -> ``cannot write 'x': permission denied``-style text.
-
-    Examples
-    --------
-    >>> import errno
-    >>> describe_os_error(OSError(errno.ENOSPC, "No space left on device", "out/report.json"))
-    'out/report.json: No space left on device (the file system is full)'
-    """
-    import errno
-
-    what = exc.strerror or type(exc).__name__
-    where = exc.filename
-    extra = {errno.ENOSPC: " (the file system is full)", errno.EROFS: " (the file system is read-only)",
-             errno.EACCES: " (check the folder's permissions)", errno.EDQUOT: " (disk quota exceeded)"
-             }.get(exc.errno or -1, "")
-    if where is None:
-        return f"{what}{extra}"
-    return f"{where}: {what}{extra}"
-
-
 def _say(text: str) -> None:
     try:
         print(text, file=sys.stderr)
@@ -238,8 +205,6 @@ def _say(text: str) -> None:
 
 
 def _traceback() -> None:
-    import traceback
-
     try:
         traceback.print_exc(file=sys.stderr)
     except (OSError, ValueError):  # pragma: no cover

@@ -14,8 +14,13 @@ Examples
 
 from __future__ import annotations
 
+import json
 import sys
+from importlib import resources
 
+from ..campaign.spec import campaign_json_schema
+from ..execute import preflight
+from .options import add_override_options, load_with_overrides
 
 __all__ = ["register", "summary"]
 
@@ -31,20 +36,12 @@ def register(subparsers) -> None:
                               description="Load and validate a mission file; print a short summary. "
                                           "Runs every check of `run` short of simulating (planning, controller settings, the first stage). Exit code 0 if valid, 2 if not.")
     p.add_argument("mission", help="mission file (YAML)")
-    from .._run_cli import add_override_options
-
     add_override_options(p)
     p.set_defaults(handler=_check)
 
 
 def _schema(args) -> int:
-    from importlib import resources
-
     if getattr(args, "campaign", False):
-        import json
-
-        from ..campaign.spec import campaign_json_schema
-
         sys.stdout.write(json.dumps(campaign_json_schema(), indent=2) + "\n")
         return 0
     sys.stdout.write((resources.files("ltlplan.mission") / "schema.json").read_text(encoding="utf-8"))
@@ -53,9 +50,6 @@ def _schema(args) -> int:
 
 def _check(args) -> int:
     """Load with ``--set``/``--seed``, then every check ``run`` makes before it simulates."""
-    from .._run_cli import load_with_overrides
-    from ..execute import preflight
-
     mission = load_with_overrides(args)
     plan = preflight(mission)
     print(summary(mission))

@@ -19,7 +19,10 @@ from __future__ import annotations
 
 import argparse
 
-from .printing import STYLES
+from ..logic.classes import formula_class
+from ..logic.normal import atoms
+from ..logic.parser import parse
+from ..logic.printing import STYLES, atom_to_string, to_string
 
 __all__ = ["register", "describe"]
 
@@ -39,11 +42,6 @@ def describe(text: str, style: str = "ascii") -> str:
     atoms:   "x > 3"
     class:   safe
     """
-    from .classes import formula_class
-    from .normal import atoms
-    from .parser import parse
-    from .printing import atom_to_string, to_string
-
     f = parse(text)
     names = sorted(atoms(f))
     return "\n".join([

@@ -16,7 +16,10 @@ import argparse
 import sys
 
 from ..errors import LtlplanError
-from .letters import format_letter
+from ..planning.letters import format_letter
+from ..planning.planner import plan as make_plan
+from ..report.files import refuse_inputs_as_outputs
+from .options import add_override_options, load_with_overrides
 
 __all__ = ["register", "format_plan"]
 
@@ -30,8 +33,6 @@ def register(subparsers) -> None:
     p.add_argument("mission", help="mission file (YAML)")
     p.add_argument("--json", metavar="FILE",
                    help="also write the plan as JSON to FILE ('-': only the JSON, on stdout)")
-    from .._run_cli import add_override_options
-
     add_override_options(p)  # --set / --seed, checked like the file (as for run and check)
     p.set_defaults(handler=_handle)
 
@@ -110,14 +111,8 @@ def format_plan(plan) -> str:
 
 
 def _handle(args: argparse.Namespace) -> int:
-    from .planner import plan as make_plan
-
     if args.json not in (None, "-"):
-        from ..report.files import refuse_inputs_as_outputs
-
         refuse_inputs_as_outputs([args.json], [args.mission], what="--json file")
-    from .._run_cli import load_with_overrides
-
     mission = load_with_overrides(args)
     result = make_plan(mission)
     if args.json == "-":  # JSON only, so that stdout stays machine-readable

@@ -19,7 +19,10 @@ import argparse
 import sys
 from typing import Iterable, Iterator, TextIO
 
-from .automaton import Automaton, _formula_text
+from ..automata.automaton import Automaton, _formula_text
+from ..automata.translate import translate
+from ..errors import FormulaClassError
+from ..logic import is_cosafe, is_safe, parse
 
 __all__ = ["register", "format_text", "iter_text"]
 
@@ -94,16 +97,10 @@ def _write_lines(lines: Iterable[str], out: TextIO, chunk: int = 1 << 20) -> Non
 
 
 def _handler(args: argparse.Namespace) -> int:
-    from .translate import translate
-
-    from ..errors import FormulaClassError
-
     try:
         a = translate(args.formula, prefixes="bad" if args.safe else "good",
                       max_states=args.max_states)
     except FormulaClassError as exc:
-        from ..logic import is_cosafe, is_safe, parse
-
         f = parse(args.formula)
         if not args.safe and is_safe(f):
             raise FormulaClassError(f"{exc}\n  hint: the formula is safe: add --safe for the DFA "

@@ -19,14 +19,17 @@ import sys
 import time
 
 from .._terminal import StatusLine, isatty
+from ..campaign.engine import SweepInterrupted, sweep
+from ..campaign.spec import load_campaign
+from ..errors import MissionError
+from ..execute.signals import Terminated, exit_code_of, handle_signals
+from .options import add_output_command
 
-__all__ = ["register", "handle", "ProgressBar"]
+__all__ = ["register", "handle", "ProgressBar", "summary_text"]
 
 
 def register(subparsers) -> None:
     """Add the ``sweep`` sub-command."""
-    from .._run_cli import add_output_command
-
     p = add_output_command(
         subparsers, "sweep",
         help="run a campaign: one mission over many initial states, seeds and parameters (Dask)",
@@ -76,8 +79,6 @@ class ProgressBar(StatusLine):
 def handle(args: argparse.Namespace) -> int:
     """Run the campaign named on the command line; return the exit code (SIGINT 130, SIGTERM 143:
     runs.csv then holds the runs that finished)."""
-    from ..execute.signals import Terminated, exit_code_of, handle_signals
-
     try:
         with handle_signals():
             return _handle(args)
@@ -87,10 +88,6 @@ def handle(args: argparse.Namespace) -> int:
 
 
 def _handle(args: argparse.Namespace) -> int:
-    from ..errors import MissionError
-    from .engine import SweepInterrupted, sweep
-    from .spec import load_campaign
-
     if args.workers is not None and args.workers < 1:
         raise MissionError(f"--workers must be at least 1, got {args.workers}")
     if args.workers is not None and args.scheduler is not None:
