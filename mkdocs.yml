@@ -62,7 +62,27 @@ exclude_docs: |
 
 nav:
   - Home: index.md
+  - Getting started: getting-started.md
   # - Tutorial: tutorial/index.md   (issue 25: "write your first mission"; its YAML blocks run as tests)
+  - Missions:
+      - Mission file reference: missions.md
+      - LTL syntax: ltl.md
+  - Command line: cli.md
+  - How planning works:
+      - planning/index.md
+      - Automata: planning/automata.md
+      - Planning on a workspace: planning/workspace.md
+  - Controller theory:
+      - theory/index.md
+      - Barrier transformation: theory/barrier.md
+      - Tracking error and cost: theory/cost.md
+      - The trigger: theory/trigger.md
+      - Holds: theory/holds.md
+      - Learning laws: theory/learning.md
+      - Safety and the Simplex backup: theory/safety.md
+      - Known answers: theory/known-answers.md
+  - Campaigns: campaigns.md
+  - Benchmarks: benchmarks.md
   - Library API:
       - api/index.md
       - ltlplan.logic: api/logic.md
@@ -72,3 +92,4 @@ nav:
       - ltlplan.mission: api/mission.md
       - ltlplan.execute: api/execute.md
       - ltlplan.campaign: api/campaign.md
+  - Development: development.md

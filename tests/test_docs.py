@@ -1,10 +1,14 @@
-"""The documentation site: every page of mkdocs.yml's nav exists, every page is in the nav, and
-every public name of the API pages can be located for mkdocstrings (docs/hooks.py)."""
+"""The documentation site: every page of mkdocs.yml's nav exists, every page is in the nav, every
+public name of the API pages can be located for mkdocstrings (docs/hooks.py), and every Python
+example of the pages runs."""
 
 from __future__ import annotations
 
 import importlib.util
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -72,3 +76,31 @@ def test_api_hook_refuses_a_name_it_cannot_locate(monkeypatch):
     monkeypatch.setattr(ltlplan.logic, "NOT_A_NAME", 3, raising=False)
     with pytest.raises(LookupError, match="NOT_A_NAME"):
         hooks.definition_path("ltlplan.logic", "NOT_A_NAME")
+
+
+def _python_blocks() -> list[tuple[str, int, str]]:
+    """(page, index, code) of every ```python block of the pages."""
+    out = []
+    for page in sorted(DOCS.rglob("*.md")):
+        blocks = re.findall(r"^```python\n(.*?)^```", page.read_text(encoding="utf-8"), re.M | re.S)
+        out += [(str(page.relative_to(DOCS)), i, code) for i, code in enumerate(blocks)]
+    return out
+
+
+def test_the_pages_have_python_examples():
+    pages = {page for page, _, _ in _python_blocks()}
+    assert {"api/index.md", "planning/automata.md", "campaigns.md"} <= pages
+
+
+@pytest.mark.parametrize("page, index, code", _python_blocks() if DOCS.exists() else [],
+                         ids=lambda v: str(v) if not isinstance(v, str) or "\n" not in v else "code")
+def test_docs_python_example_runs(page, index, code, tmp_path):
+    script = tmp_path / f"docs_example_{index}.py"
+    # the checkout under test comes first, installed or not; run from the repository root (the
+    # examples name missions/...) and write outputs under tmp_path
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
+    code = code.replace('out_dir="ltlplan-out/', f'out_dir="{tmp_path}/')
+    script.write_text(code, encoding="utf-8")
+    proc = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True, text=True,
+                          timeout=300, env=env)
+    assert proc.returncode == 0, f"docs/{page}, example {index} failed:\n{code}\n{proc.stderr}"
