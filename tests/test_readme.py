@@ -1,4 +1,7 @@
-"""The README's Python examples run, and its two set-up commands are the ones CI runs."""
+"""The README is the front page: its Python example runs, its example mission loads, its two
+set-up commands are the ones CI runs (and the ones docs/getting-started.md shows), it stays under
+400 lines, and every page it links to exists.  The manual's examples are checked in
+tests/test_docs.py."""
 
 from __future__ import annotations
 
@@ -21,7 +24,16 @@ def _blocks(lang: str) -> list[str]:
 
 
 def test_readme_has_python_examples():
-    assert len(_blocks("python")) >= 3
+    assert len(_blocks("python")) >= 1
+
+
+def test_readme_is_a_front_page_that_links_to_pages_that_exist():
+    text = README.read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 400, "README.md is the front page: the manual is docs/"
+    links = re.findall(r"\]\((?!https?:|#)([^)#\s]+)(?:#[^)]*)?\)", text)
+    assert any(link.startswith("docs/") for link in links)
+    missing = [link for link in links if not (ROOT / link).exists()]
+    assert not missing, f"README.md links to files that are not in the repository: {missing}"
 
 
 @pytest.mark.parametrize("index", range(len(_blocks("python")) if README.exists() else 0))
@@ -44,6 +56,10 @@ def test_ci_runs_the_readme_test_command():
     run_cmd = next(b.strip() for b in sh if "ltlplan missions/" in b)
     assert run_cmd.startswith("python3 -m venv .venv && .venv/bin/pip install . && ")
     assert (ROOT / run_cmd.split()[-1]).exists()
+    # the getting-started page shows the same two commands
+    page = (ROOT / "docs" / "getting-started.md").read_text(encoding="utf-8")
+    page_sh = [b.strip() for b in re.findall(r"^```sh\n(.*?)^```", page, re.M | re.S)]
+    assert test_cmd in page_sh and run_cmd in page_sh, "docs/getting-started.md and README.md differ"
 
 
 def test_readme_example_mission_is_valid(tmp_path):
