@@ -63,7 +63,7 @@ exclude_docs: |
 nav:
   - Home: index.md
   - Getting started: getting-started.md
-  # - Tutorial: tutorial/index.md   (issue 25: "write your first mission"; its YAML blocks run as tests)
+  # the tutorial goes here (issue 25: "write your first mission"; its YAML blocks run as tests)
   - Missions:
       - Mission file reference: missions.md
       - LTL syntax: ltl.md
