@@ -96,9 +96,13 @@ from .barrier import TransformedDynamics
 from .base import LearningResult, Monitor, ParamsMixin, TrackingProblem, event_aware, register
 from .basis import Basis, QuadraticBasis
 from .integrate import _P as _DP_P
+from .costs import excess_cost_rate, saturation_cost
 from .critic import CRITIC_LAWS, CriticEngine, Extrapolation, convergence
 from .feedforward import TRACKING_MODES, FeedforwardDynamics, check_reference
 from .integrate import DormandPrince
+from .plant import PlantModel
+from .params import AnyOf, Check, Flag, Integer, Interval, Options, validate
+from .state import Held, StepOutputs
 from .trigger import ball_radius, local_lipschitz, trigger_threshold, tube_lipschitz
 
 __all__ = ["BarrierActorCritic", "Exploration", "PredictedHold", "saturation_cost", "lqr_warm_start"]
@@ -304,79 +308,40 @@ def _check_known_weights(kw: Any) -> None:
         raise ControllerError(f"known_weights must be a non-empty flat list of finite numbers, got {kw!r}")
 
 
+def _check_Q(Q: Any) -> None:
+    """``Q``: a number, a vector (a diagonal) or a square matrix, finite, symmetric, PSD."""
+    try:
+        Qa = np.asarray(Q, dtype=float)
+    except (TypeError, ValueError):
+        raise ControllerError(f"Q must be a number, a vector or a square matrix, got {Q!r}") from None
+    if Qa.ndim > 2 or (Qa.ndim == 2 and Qa.shape[0] != Qa.shape[1]) or Qa.size == 0:
+        raise ControllerError(f"Q must be a number, a vector or a square matrix, got shape {Qa.shape}")
+    if not np.all(np.isfinite(Qa)):
+        raise ControllerError(f"Q must be finite, got {Q!r}")
+    Qm = _Q_matrix(Qa, Qa.shape[0] if Qa.ndim else 1)
+    if not np.allclose(Qm, Qm.T, atol=1e-12 * max(1.0, np.abs(Qm).max())):
+        raise ControllerError(f"Q must be symmetric, got {Q!r}")
+    if np.linalg.eigvalsh(Qm).min() < -1e-12 * max(1.0, np.abs(Qm).max()):
+        raise ControllerError(f"Q must be positive semidefinite, got eigenvalues "
+                              f"{np.round(np.linalg.eigvalsh(Qm), 6).tolist()}")
+
+
+def _Q_matrix(Qa: np.ndarray, k: int) -> np.ndarray:
+    if Qa.ndim == 0:
+        return float(Qa) * np.eye(k)
+    if Qa.ndim == 1:
+        return np.diag(Qa)
+    return Qa
+
+
+def _check_exploration(spec: Any) -> None:
+    ex = Exploration.from_spec(spec)
+    if ex is not None:
+        ex.check()
+
+
 def _is_real(v: Any) -> bool:
     return isinstance(v, numbers.Real) and not isinstance(v, bool)
-
-
-def _log_cosh(a: np.ndarray) -> np.ndarray:
-    a = np.abs(a)
-    return a + np.log1p(np.exp(-2.0 * a)) - math.log(2.0)
-
-
-def _log_cosh_small(a: np.ndarray) -> np.ndarray:
-    """``log cosh a`` to full relative precision also for small ``|a|``
-    (``log1p(2 sinh^2(a/2))`` there; ``|a| + log1p(e^{-2|a|}) - log 2`` beyond)."""
-    a = np.abs(np.asarray(a, dtype=float))
-    small = a < 1.0
-    out = np.empty_like(a)
-    out[small] = np.log1p(2.0 * np.sinh(a[small] / 2.0) ** 2)
-    b = a[~small]
-    out[~small] = b + np.log1p(np.exp(-2.0 * b)) - math.log(2.0)
-    return out
-
-
-def excess_cost_rate(v_hat: np.ndarray, v: np.ndarray, lam: Any, gamma1: float) -> tuple[float, float]:
-    """``(D_R(u_hat, u), R(u_hat))`` for the inputs ``u_hat = lam tanh(v_hat / lam)`` and
-    ``u = lam tanh(v / lam)`` (``lam`` None, a number or one per input), with
-    ``D_R(a, b) = R(a) - R(b) - grad R(b)^T (a - b) >= 0`` the Bregman divergence of the
-    saturated input cost (:func:`saturation_cost`).
-
-    Written as ``2 gamma1 lam^2 sum(d tanh a_hat - log(cosh a_hat / cosh a))``, ``d = a_hat - a``,
-    ``a = v / lam``, with ``log(cosh(a + d) / cosh a) = log1p(2 sinh^2(d/2) + tanh(a) sinh d)``,
-    so both values are accurate relative to their own size when the inputs and their difference
-    are small (a difference of two ``R`` values loses everything there, near the reference).
-
-    >>> D, R = excess_cost_rate(np.array([1e-7]), np.array([0.0]), 3.0, 1.0)
-    >>> bool(abs(D / 1e-14 - 1) < 1e-6), bool(abs(R / 1e-14 - 1) < 1e-6)
-    (True, True)
-    """
-    v_hat = np.asarray(v_hat, dtype=float)
-    v = np.asarray(v, dtype=float)
-    if lam is None:
-        dv = v_hat - v
-        return gamma1 * float(dv @ dv), gamma1 * float(v_hat @ v_hat)
-    lv = np.broadcast_to(np.asarray(lam, dtype=float), v.shape)
-    a_h, a = v_hat / lv, v / lv
-    d = a_h - a
-    t_h = np.tanh(a_h)
-    near = np.abs(d) < 1.0
-    lc = np.empty_like(d)
-    lc[near] = np.log1p(2.0 * np.sinh(d[near] / 2.0) ** 2 + np.tanh(a[near]) * np.sinh(d[near]))
-    lc[~near] = _log_cosh_small(a_h[~near]) - _log_cosh_small(a[~near])
-    w = 2.0 * gamma1 * lv * lv
-    D = float(np.sum(w * (d * t_h - lc)))
-    R = float(np.sum(w * (a_h * t_h - _log_cosh_small(a_h))))
-    return max(D, 0.0), R
-
-
-def saturation_cost(v: np.ndarray, lam: float | None, gamma1: float) -> float:
-    """``R(u)`` for ``u = lambda tanh(v / lambda)`` (``lam=None``: ``gamma1 v^T v``).
-
-    ``R = 2 gamma1 lambda^2 sum_j (a_j tanh a_j - log cosh a_j)``, ``a = v / lambda``: finite for
-    every finite ``v`` (the closed form in ``u`` is NaN once ``|u_j|`` rounds to ``lambda``).
-
-    Examples
-    --------
-    >>> round(saturation_cost(np.array([1e-3]), 10.0, 2.0) / (2.0 * 1e-6), 6)   # ~ gamma1 u^2
-    1.0
-    >>> bool(np.isfinite(saturation_cost(np.array([1e6]), 1.0, 1.0)))
-    True
-    """
-    v = np.asarray(v, dtype=float)
-    if lam is None:
-        return float(gamma1 * (v @ v))
-    a = v / lam
-    return float(2.0 * gamma1 * lam * lam * np.sum(a * np.tanh(a) - _log_cosh(a)))
 
 
 def _care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray) -> np.ndarray | None:
@@ -690,6 +655,64 @@ class BarrierActorCritic(ParamsMixin):
         ``L`` in use at the end of the last run (``res.lipschitz`` has its history).
     """
 
+    #: the declarative validation of every hyperparameter (:mod:`ltlplan.control.params`), checked
+    #: in this order by :meth:`check_params`
+    _parameter_constraints: dict = {
+        "Q": [Check(_check_Q)],
+        "input_bound": [Interval(0, None, lo_open=True, none=True, label="input_bound (lambda)",
+                                 what="a finite number > 0 or None (unsaturated)")],
+        "discount": [Interval(0, None)],
+        "gamma1": [Interval(0, None, lo_open=True)],
+        "beta": [Interval(0, 1, lo_open=True, hi_open=True)],
+        "lipschitz": [AnyOf(Options(("auto",)), Interval(0, None, lo_open=True),
+                            what="a finite number > 0 or 'auto'"),
+                      Check(lambda L, p: _check_trigger_scale(p["input_bound"], L, p["gamma1"]),
+                            with_params=True)],
+        "critic_rate": [Interval(0, None)],
+        "actor_rate": [Interval(0, 2, hi_open=True, what="in [0, 2) (normalised step)")],
+        "actor_pull": [Interval(0, None, finite=False,
+                                what="a number >= 0 (a rate in 1/s; inf: the actor takes the "
+                                     "critic's weights at every event)")],
+        "basis": [Options(("auto", "quadratic", "quadratic-error"), instance_of=Basis,
+                          what="'auto', 'quadratic', 'quadratic-error' or a Basis")],
+        "actor_basis": [Options(("critic", "linear"), instance_of=Basis, what="'critic', 'linear' or a Basis")],
+        "init": [Options(_INITS)],
+        "hold_predict": [Flag()],
+        "sliding_hold": [Flag()],
+        "warm_start_at": [Options(_WARM_AT, what="'auto' (the reference with feedforward, else the "
+                                  "centre), 'reference' (linearise the LQR warm start at the stage's "
+                                  "reference) or 'centre' (at the centre of the safe set, s = 0)")],
+        "backup": [Options(_BACKUPS)],
+        "certify_tol": [Interval(0, 1, lo_open=True, hi_open=True)],
+        "certify_horizon": [Interval(0, math.inf, hi_open=True, what="a finite number of seconds >= 0 "
+                                     "(0: no performance check)")],
+        "known_weights": [Check(_check_known_weights)],
+        "critic_law": [Options(CRITIC_LAWS + ("auto",))],
+        "extrapolation": [Check(lambda v: Extrapolation.from_spec(v).check())],
+        "tracking": [Options(TRACKING_MODES)],
+        "exploration": [Check(_check_exploration)],
+        "sampling": [Options(_SAMPLING)],
+        "period": [Interval(0, None, lo_open=True)],
+        "trigger_floor": [Interval(0, None)],
+        "min_dwell": [Interval(0, None, lo_open=True)],
+        "rtol": [Interval(0, None, lo_open=True), Interval(None, 1, hi_open=True, what="< 1")],
+        "atol": [Interval(0, None, lo_open=True)],
+        "max_step": [Interval(0, None, lo_open=True)],
+        "s_max": [Interval(1, 36, what="in [1, 36] (b^-1 rounds onto the face beyond)")],
+        "seed": [Integer()],
+        "lipschitz_safety": [Interval(1, None)],
+        "trigger": [Options(_TRIGGERS)],
+        "hold": [Options(_HOLDS, what="'reference' (hold the sampled error, follow the reference "
+                                      "between samples) or 'state' (zero-order hold of the whole sample)")],
+        "dynamic_theta": [Interval(0, None, lo_open=True, none=True,
+                                   what="None (static trigger) or a finite number > 0")],
+        "dynamic_rate": [Interval(0, None, lo_open=True)],
+        "model_decrease": [Interval(0, 1, lo_open=True, hi_open=True)],
+        "practical_fraction": [Interval(0, 1, hi_open=True)],
+        "safety_guard": [Interval(2, "s_max", hi_open=True, none=True,
+                                  what="None or in [2, s_max) = [2, {s_max!r})")],
+    }
+
     def __init__(self, *, Q: Any = 1.0, input_bound: float | None = 3.0, discount: float = 0.1,
                  gamma1: float = 1.0, beta: float = 0.3, lipschitz: float | str = "auto",
                  critic_rate: float = 10.0, actor_rate: float = 0.5, actor_pull: float = 1.0,
@@ -765,134 +788,9 @@ class BarrierActorCritic(ParamsMixin):
         ...
         ltlplan.errors.ControllerError: beta must be in (0, 1), got 1.2
         """
-        def pos(name: str, allow_zero: bool = False, allow_inf: bool = False) -> None:
-            v = getattr(self, name)
-            ok = _is_real(v) and (v >= 0 if allow_zero else v > 0) and (allow_inf or math.isfinite(v))
-            if not ok:
-                rel = ">= 0" if allow_zero else "> 0"
-                raise ControllerError(f"{name} must be a finite number {rel}, got {v!r}")
+        validate(self._parameter_constraints, self.get_params())
 
-        Q = self.Q
-        try:
-            Qa = np.asarray(Q, dtype=float)
-        except (TypeError, ValueError):
-            raise ControllerError(f"Q must be a number, a vector or a square matrix, got {Q!r}") from None
-        if Qa.ndim > 2 or (Qa.ndim == 2 and Qa.shape[0] != Qa.shape[1]) or Qa.size == 0:
-            raise ControllerError(f"Q must be a number, a vector or a square matrix, got shape {Qa.shape}")
-        if not np.all(np.isfinite(Qa)):
-            raise ControllerError(f"Q must be finite, got {Q!r}")
-        Qm = self._Q_matrix(Qa, Qa.shape[0] if Qa.ndim else 1)
-        if not np.allclose(Qm, Qm.T, atol=1e-12 * max(1.0, np.abs(Qm).max())):
-            raise ControllerError(f"Q must be symmetric, got {Q!r}")
-        if np.linalg.eigvalsh(Qm).min() < -1e-12 * max(1.0, np.abs(Qm).max()):
-            raise ControllerError(f"Q must be positive semidefinite, got eigenvalues "
-                                  f"{np.round(np.linalg.eigvalsh(Qm), 6).tolist()}")
-        lam = self.input_bound
-        if lam is not None and not (_is_real(lam) and lam > 0 and math.isfinite(lam)):
-            raise ControllerError(f"input_bound (lambda) must be a finite number > 0 or None "
-                                  f"(unsaturated), got {lam!r}")
-        pos("discount", allow_zero=True)
-        pos("gamma1")
-        b = self.beta
-        if not (_is_real(b) and 0 < b < 1):
-            raise ControllerError(f"beta must be in (0, 1), got {b!r}")
-        L = self.lipschitz
-        if not (L == "auto" if isinstance(L, str) else (_is_real(L) and L > 0 and math.isfinite(L))):
-            raise ControllerError(f"lipschitz must be a finite number > 0 or 'auto', got {L!r}")
-        _check_trigger_scale(lam, L, self.gamma1)
-        pos("critic_rate", allow_zero=True)
-        a = self.actor_rate
-        if not (_is_real(a) and 0 <= a < 2):
-            raise ControllerError(f"actor_rate must be in [0, 2) (normalised step), got {a!r}")
-        ap = self.actor_pull
-        if not (_is_real(ap) and ap >= 0 and not math.isnan(ap)):
-            raise ControllerError(f"actor_pull must be a number >= 0 (a rate in 1/s; inf: the actor "
-                                  f"takes the critic's weights at every event), got {ap!r}")
-        if isinstance(self.basis, str):
-            if self.basis not in ("auto", "quadratic", "quadratic-error"):
-                raise ControllerError(f"basis must be 'auto', 'quadratic', 'quadratic-error' or a Basis, got {self.basis!r}")
-        elif not isinstance(self.basis, Basis):
-            raise ControllerError(f"basis must be 'auto', 'quadratic', 'quadratic-error' or a Basis, got {self.basis!r}")
-        if isinstance(self.actor_basis, str):
-            if self.actor_basis not in ("critic", "linear"):
-                raise ControllerError(f"actor_basis must be 'critic', 'linear' or a Basis, got {self.actor_basis!r}")
-        elif not isinstance(self.actor_basis, Basis):
-            raise ControllerError(f"actor_basis must be 'critic', 'linear' or a Basis, got {self.actor_basis!r}")
-        if self.init not in _INITS:
-            raise ControllerError(f"init must be one of {list(_INITS)}, got {self.init!r}")
-        if not isinstance(self.hold_predict, (bool, np.bool_)):
-            raise ControllerError(f"hold_predict must be true or false, got {self.hold_predict!r}")
-        if not isinstance(self.sliding_hold, (bool, np.bool_)):
-            raise ControllerError(f"sliding_hold must be true or false, got {self.sliding_hold!r}")
-        if self.warm_start_at not in _WARM_AT:
-            raise ControllerError(f"warm_start_at must be 'auto' (the reference with feedforward, else the "
-                                  f"centre), 'reference' (linearise the LQR warm start at the stage's "
-                                  f"reference) or 'centre' (at the centre of the safe set, s = 0), "
-                                  f"got {self.warm_start_at!r}")
-        if self.backup not in _BACKUPS:
-            raise ControllerError(f"backup must be one of {list(_BACKUPS)}, got {self.backup!r}")
-        ct = self.certify_tol
-        if not (_is_real(ct) and 0 < ct < 1):
-            raise ControllerError(f"certify_tol must be in (0, 1), got {ct!r}")
-        ch = self.certify_horizon
-        if not (_is_real(ch) and 0 <= ch < math.inf):
-            raise ControllerError(f"certify_horizon must be a finite number of seconds >= 0 (0: no "
-                                  f"performance check), got {ch!r}")
-        _check_known_weights(self.known_weights)
-        if self.critic_law not in CRITIC_LAWS + ("auto",):
-            raise ControllerError(f"critic_law must be one of {list(CRITIC_LAWS + ('auto',))}, "
-                                  f"got {self.critic_law!r}")
-        Extrapolation.from_spec(self.extrapolation).check()
-        if self.tracking not in TRACKING_MODES:
-            raise ControllerError(f"tracking must be one of {list(TRACKING_MODES)}, got {self.tracking!r}")
-        ex = Exploration.from_spec(self.exploration)
-        if ex is not None:
-            ex.check()
-        if self.sampling not in _SAMPLING:
-            raise ControllerError(f"sampling must be one of {list(_SAMPLING)}, got {self.sampling!r}")
-        pos("period")
-        pos("trigger_floor", allow_zero=True)
-        pos("min_dwell")
-        for name in ("rtol", "atol"):
-            pos(name)
-        if not self.rtol < 1:
-            raise ControllerError(f"rtol must be < 1, got {self.rtol!r}")
-        pos("max_step")
-        s = self.s_max
-        if not (_is_real(s) and 1 <= s <= 36):
-            raise ControllerError(f"s_max must be in [1, 36] (b^-1 rounds onto the face beyond), got {s!r}")
-        if not (isinstance(self.seed, numbers.Integral) and not isinstance(self.seed, bool)):
-            raise ControllerError(f"seed must be an integer, got {self.seed!r}")
-        ls = self.lipschitz_safety
-        if not (_is_real(ls) and 1 <= ls and math.isfinite(ls)):
-            raise ControllerError(f"lipschitz_safety must be a finite number >= 1, got {ls!r}")
-        if self.trigger not in _TRIGGERS:
-            raise ControllerError(f"trigger must be one of {list(_TRIGGERS)}, got {self.trigger!r}")
-        if self.hold not in _HOLDS:
-            raise ControllerError(f"hold must be 'reference' (hold the sampled error, follow the "
-                                  f"reference between samples) or 'state' (zero-order hold of the "
-                                  f"whole sample), got {self.hold!r}")
-        th = self.dynamic_theta
-        if th is not None and not (_is_real(th) and th > 0 and math.isfinite(th)):
-            raise ControllerError(f"dynamic_theta must be None (static trigger) or a finite number > 0, got {th!r}")
-        pos("dynamic_rate")
-        md = self.model_decrease
-        if not (_is_real(md) and 0 < md < 1):
-            raise ControllerError(f"model_decrease must be in (0, 1), got {md!r}")
-        pf = self.practical_fraction
-        if not (_is_real(pf) and 0 <= pf < 1):
-            raise ControllerError(f"practical_fraction must be in [0, 1), got {pf!r}")
-        sg = self.safety_guard
-        if sg is not None and not (_is_real(sg) and 2 <= sg < s):
-            raise ControllerError(f"safety_guard must be None or in [2, s_max) = [2, {s!r}), got {sg!r}")
-
-    @staticmethod
-    def _Q_matrix(Qa: np.ndarray, k: int) -> np.ndarray:
-        if Qa.ndim == 0:
-            return float(Qa) * np.eye(k)
-        if Qa.ndim == 1:
-            return np.diag(Qa)
-        return Qa
+    _Q_matrix = staticmethod(_Q_matrix)
 
     # ------------------------------------------------------------------ set-up
     def _setup(self, problem: TrackingProblem, sampling: str | None = None) -> "_Setup":
@@ -1354,32 +1252,23 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     i_G, i_J = slice(k + n + p, k + n + p + ng), k + n + p + ng
     i_eta = i_J + 1                              # the dynamic trigger's filter state
     ff = S.feedforward
-    ud_cache = {"z": None, "ud": zero_m}
-
-    def ud_of(z):
-        """u_d(z), cached for the last z (a constant reference is evaluated once)."""
-        if ud_cache["z"] is None or not np.array_equal(ud_cache["z"], z):
-            assert isinstance(dyn, FeedforwardDynamics)  # u_d is only asked for with feedforward
-            ud_cache["z"], ud_cache["ud"] = z.copy(), dyn.u_d(z)
-        return ud_cache["ud"]
-
-    # held (sampled) quantities, mutable; with feedforward u = u_d(z) + mu, mu = lam_mu tanh(v / lam_mu)
-    # "u_c", "R_c": the learned actor's held input and cost (the critic evaluates that policy);
-    # they differ from "u", "R" (the applied ones) only while the Simplex backup is applied
-    held = {"X": None, "v": zero_m, "u": zero_m, "R": 0.0, "th_u": th_u0.astype(float).copy(),
-            "v_app": zero_m, "sigma": 1.0, "guard": False, "L": None, "rho2": math.inf,
-            "ud": zero_m, "lam": lam, "u_c": zero_m, "R_c": 0.0, "qf": 0.0, "model": False,
-            "ball": False, "t_a": t0, "e": np.zeros(k), "Pa": None, "Pc": None, "tH": math.inf,
-            "follow": False, "pred": None, "tP": math.inf, "r0": 1.0, "pgoal": True, "slide": None,
-            "v_pol": zero_m, "slide_q": 1.0}
+    # the plant in barrier coordinates, its input map and cost (ltlplan.control.plant)
+    PM = PlantModel(S)
+    ud_of, lam_of, sat, applied, Rcost = PM.ud_of, PM.lam_of, PM.sat, PM.applied, PM.Rcost
+    xD_of_s, G_from, plant_terms, X_at = PM.xD_of_s, PM.G_from, PM.plant_terms, PM.X_at
+    omega_of, v_tilde, eQe_of, sbar_max = PM.omega_of, PM.v_tilde, PM.eQe_of, PM.sbar_max
+    Q_diag, eyeA = PM.Q_diag, PM.eyeA
     # hold "reference" (Lunze & Lehmann 2010): only the sampled error e_k is held; the policy is
     # evaluated at X~(t) = [e_k; z_s(t)], the reference generated by the exosystem model
     hold_ref = (not continuous) and ctrl.hold == "reference"
     # ---- Simplex (Seto et al. 1998): the LQR backup is applied until the learned actor is certified
     th_b = S.backup_weights()
     simplex = th_b is not None
-    held["mode"] = "backup" if simplex else "learned"
-    held["th_app"] = th_b if simplex else held["th_u"]
+    # held (sampled) quantities (ltlplan.control.state); with feedforward u = u_d(z) + mu,
+    # mu = lam_mu tanh(v / lam_mu); u_c, R_c: the learned actor's held input and cost (the critic
+    # evaluates that policy); they differ from u, R (the applied ones) only while the Simplex
+    # backup is applied
+    held = Held.initial(th_u0, m, k, lam, t0, th_b)
     cert_tol = float(ctrl.certify_tol)
     perf_h = float(ctrl.certify_horizon)
     perf_tol = 1e-3        # the relative cost margin of the performance check (2x to stay on)
@@ -1396,136 +1285,25 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     ev_e: list = []
     ev_pm: list = []
     n_guard = [0]
-    aux = {"u": zero_m, "u_hat": zero_m, "ec": 0.0}
-
-    _tanh, _log1p, _exp = math.tanh, math.log1p, math.exp
-
-    def lam_of(ud):
-        """The bound of mu: lambda - |u_d| (floored), or lambda."""
-        if lam is None or not ff:
-            return lam
-        return np.maximum(lam - np.abs(ud), 1e-3 * lam)
-
-    def sat(v, lv):
-        if lv is None:
-            return v
-        if m == 1 and not ff:
-            return np.array([lv * _tanh(float(v[0]) / lv)])
-        return lv * np.tanh(v / lv)
-
-    def applied(v, ud, lv):
-        """The input applied for ``v``: ``u_d + lam_mu tanh(v / lam_mu)`` with feedforward, else
-        ``lam tanh(v / lam)``."""
-        return sat(v, lv) + ud if ff else sat(v, lv)
-
-    def Rcost(v, lv):
-        if lv is None:
-            return gamma1 * float(v @ v)
-        if m == 1 and not ff:
-            a = abs(float(v[0])) / lv
-            # a tanh a - log cosh a, with log cosh a = a + log1p(e^{-2a}) - log 2
-            return 2.0 * gamma1 * lv * lv * (a * _tanh(a) - a - _log1p(_exp(-2.0 * a)) + 0.6931471805599453)
-        a = v / lv
-        return 2.0 * gamma1 * float((lv * lv * (a * np.tanh(a) - np.logaddexp(a, -a) + 0.6931471805599453)).sum())
-
-    Q_diag = np.diag(Qm).copy() if np.count_nonzero(Qm - np.diag(np.diag(Qm))) == 0 else None
-
-    eyeA = (not ident) and k == n and np.array_equal(A, np.eye(n))
-
-    def xD_of_s(s):
-        """x, D(s).  b^{-1} is evaluated directly with e^s: inside the loop |s| < s_max <= 36
-        on barrier rows (trial stages beyond overflow to inf and are rejected); identity rows
-        (free states) pass through."""
-        sb = s if allb else s[:kb]
-        E = np.exp(sb)
-        den = Cb - cb * E
-        qb = cC * (1.0 - E) / den
-        Dsb = den * den / (cCcmC * E)
-        if allb:
-            q, Ds = qb, Dsb
-        else:
-            q = s.copy()
-            q[:kb] = qb
-            Ds = np.ones(k)
-            Ds[:kb] = Dsb
-        return (q - r if eyeA else pinv @ (q - r)), Ds
-
-    def G_from(x, Ds):
-        """``G = D(s) A g(x)`` from the plant point and the barrier map's derivative."""
-        gx = g(x)
-        if ident:
-            return gx
-        return Ds[:, None] * gx if eyeA else Ds[:, None] * (A @ gx)
-
-    def coords(s, z):
-        """x, D(s), z_s, D(z_s) (:func:`xD_of_s` for the state)."""
-        if ident:
-            return s, None, z, None
-        x, Ds = xD_of_s(s)
-        zq = z + r if eyeA else A @ z + r
-        if allb:
-            zs = np.log1p(-zq / cb) - np.log1p(-zq / Cb)
-            Dz = CmC / ((zq - cb) * (Cb - zq))
-        else:
-            zb = zq[:kb]
-            zs = zq.copy()
-            zs[:kb] = np.log1p(-zb / cb) - np.log1p(-zb / Cb)
-            Dz = np.ones(k)
-            Dz[:kb] = CmC / ((zb - cb) * (Cb - zb))
-        return x, Ds, zs, Dz
-
-    def plant_terms(s, z):
-        """``F, G`` (in s), the reference's ``z_s'``, ``e_s``, ``X`` and ``h(z)``."""
-        x, Ds, zs, Dz = coords(s, z)
-        fx = f(x)
-        gx = g(x)
-        hz = hfun(z)
-        if ident:
-            F, G, zsd = fx, gx, hz
-        elif eyeA:
-            F = Ds * fx
-            G = Ds[:, None] * gx
-            zsd = Dz * hz
-        else:
-            F = Ds * (A @ fx)
-            G = Ds[:, None] * (A @ gx)
-            zsd = Dz * (A @ hz)
-        e = s - zs
-        return F, G, zsd, e, np.concatenate((e, zs)), hz
-
-    def omega_of(X, Xd):
-        """``dphi Xd - gamma phi``: ``w @ omega_of(X, Xd)`` is ``Vdot - gamma V`` of ``V = w^T phi``."""
-        if quad:
-            XI, XJ = X[BI], X[BJ]
-            return XI * Xd[BJ] + XJ * Xd[BI] - gamma * (XI * XJ)
-        return basis.omega(X, Xd, gamma)
+    aux = StepOutputs(zero_m, zero_m, 0.0)
 
     quad_actor = critic_actor and quad
-
-    def v_tilde(Xt, th, Pk):
-        """The unsaturated policy of the weights ``th`` at ``X~ = [e_k; z_s]``, its features
-        (``G``) at the predicted state ``s~ = e_k + z_s``.  For the quadratic critic-basis actor
-        ``v = -G(s~)^T (P X~)_{1..k} / gamma1`` with ``Pk`` the first k rows of ``P``."""
-        if Pk is not None:
-            xt, Dt = xD_of_s(Xt[:k] + Xt[k:]) if not ident else (Xt[:k] + Xt[k:], None)
-            return -(G_from(xt, Dt).T @ (Pk @ Xt)) / gamma1
-        return S.actor_features(Xt) @ th
 
     def held_live(X, z):
         """``(v, u, R, u_c, R_c, ud, lam_mu)`` of the held policy now.  ``hold="state"`` (and
         the safeguard's push-back): the values sampled at the event.  ``hold="reference"``: the
         held actor at ``[e_k; z_s(t)]`` with ``u_d(z(t))`` and ``lambda - |u_d(z(t))|``."""
-        if not held["follow"]:   # the values sampled at the event
-            return held["v"], held["u"], held["R"], held["u_c"], held["R_c"], held["ud"], held["lam"]
-        Xt = np.concatenate((held["e"], X[k:]))
+        if not held.follow:   # the values sampled at the event
+            return held.v, held.u, held.R, held.u_c, held.R_c, held.ud, held.lam
+        Xt = np.concatenate((held.e, X[k:]))
         ud = ud_of(z) if ff else zero_m
         lv = lam_of(ud)
-        v = v_tilde(Xt, held["th_app"], held["Pa"])
+        v = v_tilde(Xt, held.th_app, held.Pa)
         u = applied(v, ud, lv)
         R = Rcost(v, lv)
-        if held["th_app"] is held["th_u"]:
+        if held.th_app is held.th_u:
             return v, u, R, u, R, ud, lv
-        v_c = v_tilde(Xt, held["th_u"], held["Pc"])
+        v_c = v_tilde(Xt, held.th_u, held.Pc)
         return v, u, R, applied(v_c, ud, lv), Rcost(v_c, lv), ud, lv
 
     def rhs(t, y):
@@ -1535,7 +1313,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         if continuous:
             Ga = np.zeros((2 * k, m))
             Ga[:k] = G
-            th_a = held["th_app"]
+            th_a = held.th_app
             if critic_actor:
                 v_hat = -(basis.input_features(X, Ga) @ th_a) / (2.0 * gamma1)
             else:
@@ -1544,27 +1322,27 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
             lv = lam_of(ud)
             u_hat = applied(v_hat, ud, lv)
             R_hat = Rcost(v_hat, lv)
-            if th_a is held["th_u"]:
+            if th_a is held.th_u:
                 u_c, R_c = u_hat, R_hat
             else:  # Simplex backup applied: the critic still evaluates the learned actor
-                th_l = held["th_u"]
+                th_l = held.th_u
                 v_c = (-(basis.input_features(X, Ga) @ th_l) / (2.0 * gamma1) if critic_actor
                        else S.actor_features(X, Ga) @ th_l)
                 u_c = applied(v_c, ud, lv)
                 R_c = Rcost(v_c, lv)
-        elif held["pred"] is not None:
+        elif held.pred is not None:
             v_hat, u_hat, R_hat, u_c, R_c, ud, lv = pred_live(t)
         else:
             v_hat, u_hat, R_hat, u_c, R_c, ud, lv = held_live(X, z)
-        if continuous or held["follow"] or held["pred"] is not None:
+        if continuous or held.follow or held.pred is not None:
             v_base = v_hat
         else:
-            v_base = held["v_app"]
-        if explore is not None and held["sigma"] > 0.0:
-            v_app = v_base + held["sigma"] * explore(t)
+            v_base = held.v_app
+        if explore is not None and held.sigma > 0.0:
+            v_app = v_base + held.sigma * explore(t)
             u = applied(v_app, ud, lv)
             R_app = Rcost(v_app, lv)
-        elif continuous or not held["guard"]:
+        elif continuous or not held.guard:
             u, R_app = u_hat, R_hat
         else:
             u, R_app = sat(v_base, lam), Rcost(v_base, lam)  # the safeguard pushes back with the whole bound
@@ -1582,7 +1360,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 out[i_th] = eng.rates_vi(X, th)
                 out[i_G] = 0.0
             else:
-                out[i_th], out[i_G] = eng.rates(X, om, ec, th, y[i_G], held["th_u"])
+                out[i_th], out[i_G] = eng.rates(X, om, ec, th, y[i_G], held.th_u)
         elif alpha > 0.0:
             nrm = float(om @ om) + 1.0
             out[i_th] = (-alpha * ec / (nrm * nrm)) * om
@@ -1591,28 +1369,11 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         out[i_J] = eQe + R_app
         if dyn_on:  # Girard's filter of the trigger's slack: eta' = -rate eta + slack
             out[i_eta] = -dyn_rate * y[i_eta] + (
-                model_slack(X, z, t) if held["model"] else slack(X, e, R=R_hat))
+                model_slack(X, z, t) if held.model else slack(X, e, R=R_hat))
         else:
             out[i_eta] = 0.0
-        aux["u"], aux["u_hat"], aux["ec"] = u, u_hat, ec
+        aux.u, aux.u_hat, aux.ec = u, u_hat, ec
         return out
-
-    def X_at(y):
-        s = y[i_s]
-        z = y[i_z]
-        if ident:
-            zs = z
-        else:
-            zq = z + r if eyeA else A @ z + r
-            if allb:
-                zs = np.log1p(-zq / cb) - np.log1p(-zq / Cb)
-            else:
-                zs = zq.copy()
-                zs[:kb] = np.log1p(-zq[:kb] / cb) - np.log1p(-zq[:kb] / Cb)
-        return np.concatenate((s - zs, zs)), s - zs
-
-    def eQe_of(e):
-        return float(Q_diag @ (e * e)) if Q_diag is not None else float(e @ Qm @ e)
 
     # ---- the trigger (README "How the trigger is derived"; ltlplan.control.trigger)
     beta = float(ctrl.beta)
@@ -1655,7 +1416,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         if not auto_L:
             return L_fixed, math.inf, math.inf
         vb = v_batch_for(th_u)
-        L_prev = held["L"]
+        L_prev = held.L
         t_H = math.inf
         if hold_ref:
             z = y[i_z]
@@ -1678,7 +1439,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 return local_lipschitz(vb, X, rad, safety=L_safety, rng=rng)
         if not (L_prev and math.isfinite(L_prev)):
             L_prev = lip(0.0)
-        eQe = max(eQe_of(e), held["qf"])
+        eQe = max(eQe_of(e), held.qf)
         for _ in range(4):
             rho = ball_radius(trigger_threshold(eQe, R, L_prev, gamma1, beta), floor)
             L = lip(rho, rng_L)
@@ -1726,14 +1487,14 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         with ``Vdot`` the derivative of the held value under the held input (``om`` = omega at X).
         ``R``: ``R(u_hat)`` of the held input now (live with ``hold="reference"``); the gap is
         ``e_k - e`` there, ``X_hat - X`` with the zero-order hold."""
-        if held["pred"] is not None:
+        if held.pred is not None:
             return 0.0      # the model-based hold has its own trigger (trig)
-        if held["ball"]:
-            return sig2 * (held["qf"] - eQe_of(e))
-        R = held["R"] if R is None else R
-        budget = c1 * max(eQe_of(e), held["qf"]) + R
-        d = held["e"] - e if hold_ref else held["X"] - X
-        L2 = gamma1 * held["L"] * held["L"]
+        if held.ball:
+            return sig2 * (held.qf - eQe_of(e))
+        R = held.R if R is None else R
+        budget = c1 * max(eQe_of(e), held.qf) + R
+        d = held.e - e if hold_ref else held.X - X
+        L2 = gamma1 * held.L * held.L
         return max(budget, L2 * floor) - L2 * float(d @ d)
 
     def model_slack(X, z, t):
@@ -1745,22 +1506,22 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         the rule keeps ``Vdot <= -sigma (e^T Q e + R(u_hat)) + gamma V`` and the cost of the held
         input exceeds the continuous policy's by ``D_R`` per unit time."""
         v_h, _, _, _, _, _, lv = held_live(X, z)
-        ud = ud_of(z) if ff and not held["follow"] else None
-        if ud is not None and not np.array_equal(ud, held["ud"]):
+        ud = ud_of(z) if ff and not held.follow else None
+        if ud is not None and not np.array_equal(ud, held.ud):
             # the sampled input u_d(z_k) + mu_k against the live feedforward (the zero-order
             # hold of a moving reference): the held part is mu = u_hat - u_d(z(t)), measured in
             # the live bound lambda - |u_d(z(t))|
             lv = lam_of(ud)
-            mu = held["u"] - ud
+            mu = held.u - ud
             if lv is None:
                 v_h = mu
             elif np.any(np.abs(mu) >= lv):
                 return -math.inf    # the held input is outside the live bound of mu
             else:
                 v_h = lv * np.arctanh(mu / lv)
-        v_x = v_tilde(X, held["th_app"], held["Pa"])
-        if explore is not None and held["sigma"] > 0.0:
-            w = held["sigma"] * explore(t)
+        v_x = v_tilde(X, held.th_app, held.Pa)
+        if explore is not None and held.sigma > 0.0:
+            w = held.sigma * explore(t)
             v_h = v_h + w
             v_x = v_x + w
         D, R_h = excess_cost_rate(v_h, v_x, lv, gamma1)
@@ -1780,7 +1541,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         output) at ``X`` under the input ``u``: ``sigma_dot = dv/dX (F_aug + G_aug u)`` is affine in
         ``u`` with ``B = dv/dX G_aug`` (m x m); central differences along the two directions."""
         F, G, zsd, _, _, _ = plant_terms(s, z)
-        th_a, Pa = held["th_app"], held["Pa"]
+        th_a, Pa = held.th_app, held.Pa
 
         def ddir(d):
             nd = float(np.sqrt(d @ d))
@@ -1838,9 +1599,9 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         sampled value; not near a face (``|s_i| >= safety_guard - 2``).  The model rule itself
         is unchanged: its identity holds for any held input (README "How the trigger is
         derived")."""
-        vp, J_prev = held["v_pol"], held["slide"]
-        held["slide"] = None
-        held["v_pol"] = v.copy()
+        vp, J_prev = held.v_pol, held.slide
+        held.slide = None
+        held.v_pol = v.copy()
         if not ident and sbar_max(y) >= s_fade0:
             return v             # near a face (where exploration would fade out): the policy
         if J_prev is not None:   # the episode goes on
@@ -1854,7 +1615,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         v_eq = equivalent_v(y[i_s], y[i_z], X, v, ud, lv, J)
         if v_eq is None:         # no sliding motion here: the episode is over
             return v
-        held["slide"] = J
+        held.slide = J
         mu_p = np.tanh(v / lv)
         mu_e = np.tanh(v_eq / lv)
         lvv = np.broadcast_to(np.asarray(lv, dtype=float), v.shape)
@@ -1883,17 +1644,13 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         F, G, zsd, e_k, _, _ = plant_terms(y[i_s], y[i_z])
         ed = F + G @ applied(v_h, ud, lv) - zsd
         if not float(e_k @ Qm @ ed) < 0.0:
-            held["slide"] = None
+            held.slide = None
             return v
-        held["slide_q"] = max(eQe_k, 1e-300)
+        held.slide_q = max(eQe_k, 1e-300)
         return v_h
 
-    def sbar_max(y):
-        sb = y[i_s] if allb else y[i_s][:kb]
-        return float(np.max(np.abs(sb)))
-
     def held_R(X, y):
-        return held_live(X, y[i_z])[2] if hold_ref else held["R"]
+        return held_live(X, y[i_z])[2] if hold_ref else held.R
 
     # ---- the model-based hold (PredictedHold; Lunze & Lehmann, Automatica 46(1), 2010)
     pred_on = predict is not None and sampling == "event" and not learning
@@ -1929,7 +1686,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         H = min(t_end - t, float(predict.horizon)) if predict is not None else 0.0
         if not H > 10.0 * float(ctrl.min_dwell):
             return None
-        th_a, Pa = held["th_app"], held["Pa"]
+        th_a, Pa = held.th_app, held.Pa
 
         def prhs(tt, w):
             s_, z_ = w[:k], w[k:]
@@ -1971,7 +1728,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         H = min(t_end - t, _ZONE_HORIZON)
         if not H > 0.0:
             return True
-        th_a, Pa = held["th_app"], held["Pa"]
+        th_a, Pa = held.th_app, held.Pa
         e0 = np.zeros(k)
         live = hold_ref and bool(np.any(hfun(y[i_z])))
         if not live:
@@ -2001,61 +1758,61 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
 
     def pred_live(t):
         """``(v, u, R, u_c, R_c, ud, lam_mu)`` of the policy at the model's prediction at ``t``."""
-        w = held["pred"].sol(min(t, held["tP"]))
+        w = held.pred.sol(min(t, held.tP))
         Xt, _ = X_at(w)
         z_ = w[k:]
         ud = ud_of(z_) if ff else zero_m
         lv = lam_of(ud)
-        v = v_tilde(Xt, held["th_app"], held["Pa"])
+        v = v_tilde(Xt, held.th_app, held.Pa)
         u, R = applied(v, ud, lv), Rcost(v, lv)
-        if held["th_app"] is held["th_u"]:
+        if held.th_app is held.th_u:
             return v, u, R, u, R, ud, lv
-        v_c = v_tilde(Xt, held["th_u"], held["Pc"])
+        v_c = v_tilde(Xt, held.th_u, held.Pc)
         return v, u, R, applied(v_c, ud, lv), Rcost(v_c, lv), ud, lv
 
     def pred_gap(t, y):
         """``||x - x~(t)|| - m(x~(t)) / 2``: the measured state's distance to the prediction
         minus half the prediction's margin (``< 0``: the measured margin is ``> m / 2``)."""
-        w = held["pred"].sol(min(t, held["tP"]))
+        w = held.pred.sol(min(t, held.tP))
         xt = T.to_x(w[:k])
         d = T.to_x(y[i_s]) - xt
-        return float(np.sqrt(d @ d)) - 0.5 * float(hold_margin(xt[None, :], y[i_z][None, :], held["pgoal"])[0])
+        return float(np.sqrt(d @ d)) - 0.5 * float(hold_margin(xt[None, :], y[i_z][None, :], held.pgoal)[0])
 
     def trig(t, y):
-        if held["pred"] is not None:
-            g_ = max(pred_gap(t, y), t - held["tP"])
+        if held.pred is not None:
+            g_ = max(pred_gap(t, y), t - held.tP)
             return max(g_, sbar_max(y) - s_guard) if guard_on else g_
         X, e = X_at(y)
-        d = held["X"] - X
+        d = held.X - X
         dd = float(d @ d)
-        if held["guard"]:
+        if held.guard:
             return max(dd - rho_guard2, s_release - sbar_max(y))
         if hold_ref:  # the held policy follows the reference: the gap is the error's alone
-            d = held["e"] - e
+            d = held.e - e
             dd = float(d @ d)
         # L was measured on the ball ||gap||^2 <= rho2 (and, holding the error, along the
         # reference path up to t_H): leaving that region is an event
-        out = max(dd - held["rho2"], t - held["tH"])
-        if held["ball"]:
-            g_ = eQe_of(e) - held["qf"]     # the zero-error input until e leaves the ellipsoid
-        elif held["model"]:
+        out = max(dd - held.rho2, t - held.tH)
+        if held.ball:
+            g_ = eQe_of(e) - held.qf     # the zero-error input until e leaves the ellipsoid
+        elif held.model:
             # the held input's excess cost rate D_R against (1 - sigma) of its running cost,
             # scaled by the running cost at the sample (a positive time scale)
             Sl = model_slack(X, y[i_z], t)
-            g_ = (-(y[i_eta] + dyn_theta * Sl) if dyn_on else -Sl) / held["r0"]
+            g_ = (-(y[i_eta] + dyn_theta * Sl) if dyn_on else -Sl) / held.r0
             # the floor (as the Lipschitz rule's): a gap below sqrt(trigger_floor) keeps the
             # input, so the rule does not chase the solver's noise once the error is at atol
             g_ = min(g_, dd - floor)
         elif dyn_on:
-            L2 = gamma1 * held["L"] * held["L"]
+            L2 = gamma1 * held.L * held.L
             g_ = max(-(y[i_eta] + dyn_theta * slack(X, e, R=held_R(X, y))) / L2, out)
         else:
-            L = held["L"]
-            thr = (c1 * max(eQe_of(e), held["qf"]) + held_R(X, y)) / (gamma1 * L * L)
+            L = held.L
+            thr = (c1 * max(eQe_of(e), held.qf) + held_R(X, y)) / (gamma1 * L * L)
             g_ = max(dd - max(thr, floor), out)
-        if held["slide"] is not None:
+        if held.slide is not None:
             # the sliding hold is kept while the error's cost does not grow above its sample's
-            g_ = max(g_, (eQe_of(e) - held["slide_q"]) / held["slide_q"])
+            g_ = max(g_, (eQe_of(e) - held.slide_q) / held.slide_q)
         if guard_on:
             g_ = max(g_, sbar_max(y) - s_guard)
         return g_
@@ -2065,7 +1822,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
 
     def event(t, y):
         X, _ = X_at(y)
-        th_u = held["th_u"]
+        th_u = held.th_u
         if learning and alpha_u > 0.0:
             Ga = S.G_aug(X)
             Psi = S.actor_features(X, Ga)
@@ -2076,7 +1833,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                 err = Psi @ th_u - target
                 nrm = float(np.linalg.eigvalsh(Psi @ Psi.T).max()) if m > 1 else float(Psi[0] @ Psi[0])
                 th_u = th_u - (alpha_u / (1.0 + nrm)) * (Psi.T @ err)
-            dt = t - held["t_a"]
+            dt = t - held.t_a
             if pull_on and dt > 0.0:
                 # the pull towards the critic (Vamvoudakis & Lewis 2010; Kamalapurkar, Walters &
                 # Dixon 2016): th_u' = -k (th_u - th_c), integrated exactly over the time since
@@ -2086,77 +1843,77 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                     th_u = y[i_th] + w * (th_u - y[i_th])
                 else:  # th_u' = -k M^+ grad E_u over the points: the same flow towards the LS fit
                     th_u = eng.actor_step(X, th_u, y[i_th], 1.0 - w, Psi, target)
-            held["th_u"] = th_u
-        held["t_a"] = t
-        held["X"] = X
+            held.th_u = th_u
+        held.t_a = t
+        held.X = X
         if simplex:
             simplex_switch(t, y, X, th_u, y[i_th])
-            ev_backup.append(held["mode"] == "backup")
-        th_a = held["th_app"] = th_b if held["mode"] == "backup" else th_u
+            ev_backup.append(held.mode == "backup")
+        th_a = held.th_app = th_b if held.mode == "backup" else th_u
         if not continuous:
-            held["ball"] = False
-            held["pred"] = None
+            held.ball = False
+            held.pred = None
             if quad_actor:   # v = -G^T (P X~)_{1..k} / gamma1 (the reference hold, the model rule)
                 assert isinstance(basis, QuadraticBasis) and th_a is not None  # quad_actor: quadratic basis
-                held["Pa"] = basis.matrix(th_a)[:k].copy()
-                held["Pc"] = None if th_a is th_u else basis.matrix(th_u)[:k].copy()
+                held.Pa = basis.matrix(th_a)[:k].copy()
+                held.Pc = None if th_a is th_u else basis.matrix(th_u)[:k].copy()
             pm = None
             if pred_on:   # the model-based hold where its prediction is certified
                 pm = predict_from(t, y)
-                held["pgoal"] = True
+                held.pgoal = True
                 if pm is None and pred_relax:
                     # the policy's own closed loop (the model's prediction) leaves the goal's
                     # tolerance or region: no sampled hold of the same policy keeps it either, so
                     # the prediction is certified on the safe set alone (its tube keeps that)
                     pm = predict_from(t, y, goal=False)
                     if pm is not None:
-                        held["pgoal"] = False
+                        held.pgoal = False
                         if n_relaxed[0] == 0:
                             t_relaxed[0] = t
                         n_relaxed[0] += 1
                 if pm is not None:
-                    held["pred"], held["tP"], pm = pm
-                    held["model"] = False
-            if sampling == "event" and held["pred"] is None:
-                held["qf"] = practical_floor(y)
+                    held.pred, held.tP, pm = pm
+                    held.model = False
+            if sampling == "event" and held.pred is None:
+                held.qf = practical_floor(y)
                 # entered only where the model keeps the state in it under the zone's input
-                held["ball"] = eQe_of(X[:k]) < held["qf"] and zone_certified(t, y, held["qf"])
+                held.ball = eQe_of(X[:k]) < held.qf and zone_certified(t, y, held.qf)
             # inside the practical ellipsoid the zero-error input is held (a dead zone on e_s)
-            Xv = np.concatenate((np.zeros(k), X[k:])) if held["ball"] else X
-            held["e"] = Xv[:k].copy()
+            Xv = np.concatenate((np.zeros(k), X[k:])) if held.ball else X
+            held.e = Xv[:k].copy()
             Psi_a = S.actor_features(Xv)
             v = Psi_a @ th_a
             ud = ud_of(y[i_z]) if ff else zero_m
             lv = lam_of(ud)
-            if slide_on and model and not held["ball"] and held["pred"] is None:
+            if slide_on and model and not held.ball and held.pred is None:
                 v = sliding_sample(y, X, v, ud, lv)
             else:
-                held["slide"] = None
-            held["v"], held["R"], held["ud"], held["lam"] = v, Rcost(v, lv), ud, lv
-            held["u"] = applied(v, ud, lv)
+                held.slide = None
+            held.v, held.R, held.ud, held.lam = v, Rcost(v, lv), ud, lv
+            held.u = applied(v, ud, lv)
             if th_a is th_u:
-                held["u_c"], held["R_c"] = held["u"], held["R"]
+                held.u_c, held.R_c = held.u, held.R
             else:
                 v_c = Psi_a @ th_u
-                held["u_c"], held["R_c"] = applied(v_c, ud, lv), Rcost(v_c, lv)
-            if sampling == "event" and not held["ball"] and held["pred"] is None:
+                held.u_c, held.R_c = applied(v_c, ud, lv), Rcost(v_c, lv)
+            if sampling == "event" and not held.ball and held.pred is None:
                 # the model rule needs no L (D_R = 0 at the sample: its slack is
                 # (1 - sigma) (e^T Q e + R(u_hat)) > 0 there); the Lipschitz rule measures L
-                held["model"] = model
+                held.model = model
                 if model:
-                    held["L"], held["rho2"], held["tH"] = None, math.inf, math.inf
-                    held["r0"] = max(eQe_of(Xv[:k]) + held["R"], 1e-300)
+                    held.L, held.rho2, held.tH = None, math.inf, math.inf
+                    held.r0 = max(eQe_of(Xv[:k]) + held.R, 1e-300)
                 else:
-                    held["L"], held["rho2"], held["tH"] = lipschitz_at(t, X, X[:k], held["R"], th_a, y)
+                    held.L, held.rho2, held.tH = lipschitz_at(t, X, X[:k], held.R, th_a, y)
             # safeguard: near a face, push back; exploration fades out before that
             v_app = v
             sig = 1.0
             if guard_on:
                 sm = sbar_max(y)
-                in_guard = sm >= s_guard * (1.0 - 1e-9) or (held["guard"] and sm > s_release)
-                held["guard"] = in_guard
+                in_guard = sm >= s_guard * (1.0 - 1e-9) or (held.guard and sm > s_release)
+                held.guard = in_guard
                 if in_guard:
-                    held["pred"], pm = None, None
+                    held.pred, pm = None, None
                     sb = y[i_s][:kb]
                     act = np.abs(sb) > s_release
                     G_full = S.dyn.G(y[i_s])
@@ -2179,24 +1936,22 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                     n_guard[0] += 1
                 else:
                     sig = min(1.0, max(0.0, (s_release - sm) / (s_release - s_fade0)))
-            held["v_app"], held["sigma"] = v_app, sig
+            held.v_app, held.sigma = v_app, sig
             # the held input follows the reference only if it moves (h(z_k) = 0: z stays at z_k,
             # and the generated input is the sampled one)
-            if held["guard"]:
-                held["slide"] = None
-            held["follow"] = (hold_ref and not held["guard"] and held["slide"] is None
+            if held.guard:
+                held.slide = None
+            held.follow = (hold_ref and not held.guard and held.slide is None
                               and bool(np.any(hfun(y[i_z]))))
-            ev_L.append(math.nan if held["L"] is None or held["ball"] or held["pred"] is not None
-                        else held["L"])
+            ev_L.append(math.nan if held.L is None or held.ball or held.pred is not None
+                        else held.L)
             ev_pm.append(math.nan if pm is None else pm)
             ev_v.append(np.array(v_app, dtype=float))
             ev_sig.append(sig)
-            ev_guard.append(bool(held["guard"]))
-            ev_e.append(np.full(k, math.nan) if held["guard"] or not hold_ref or held["slide"] is not None
-                        else held["e"].copy())
-            ev_rule.append("guard" if held["guard"] else "predict" if held["pred"] is not None else
-                           "zone" if held["ball"] else "sliding" if held["slide"] is not None else
-                           "model" if held["model"] else "lipschitz")
+            ev_guard.append(bool(held.guard))
+            ev_e.append(np.full(k, math.nan) if held.guard or not hold_ref or held.slide is not None
+                        else held.e.copy())
+            ev_rule.append(held.rule())
 
     s_back = (s_guard - 2.0) if guard_on else 3.0
 
@@ -2259,20 +2014,20 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
                    f"max delta/r {dec:.3g}" + ("" if margin_ok else f", |s| >= {s_back:g}"))
             # the certificate says the learned actor is stabilising; the performance check
             # that it is cheaper than the backup (only where a switch is considered)
-            if perf_h > 0 and (ok_on if held["mode"] == "backup" else ok_keep):
+            if perf_h > 0 and (ok_on if held.mode == "backup" else ok_keep):
                 if force:
                     perf_cache["t"] = None
-                ok_p, why_p = cheaper(t, X, th_u, held["mode"] == "learned")
+                ok_p, why_p = cheaper(t, X, th_u, held.mode == "learned")
                 why += "; " + why_p
-                if held["mode"] == "backup":
+                if held.mode == "backup":
                     ok_on = ok_p
                 else:
                     ok_keep = ok_p
-        if held["mode"] == "backup" and ok_on:
-            held["mode"] = "learned"
+        if held.mode == "backup" and ok_on:
+            held.mode = "learned"
             simplex_log.append((float(t), "learned", why))
-        elif held["mode"] == "learned" and not ok_keep:
-            held["mode"] = "backup"
+        elif held.mode == "learned" and not ok_keep:
+            held.mode = "backup"
             simplex_log.append((float(t), "backup", why))
 
     def diverged(msg, t, y):
@@ -2280,8 +2035,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         err = ControllerDivergedError(
             f"controller diverged at t = {t:.6g}: {msg}; last finite state x = "
             f"{None if x_last is None else np.round(x_last, 6).tolist()}, critic weights = "
-            f"{np.round(y[i_th], 6).tolist()}, actor weights = {np.round(held['th_u'], 6).tolist()}",
-            time=t, state=x_last, weights={"critic": y[i_th].copy(), "actor": held["th_u"].copy()})
+            f"{np.round(y[i_th], 6).tolist()}, actor weights = {np.round(held.th_u, 6).tolist()}",
+            time=t, state=x_last, weights={"critic": y[i_th].copy(), "actor": held.th_u.copy()})
         err.partial = _partial_record(rec_t, rec_y, rec_u, events, T, i_s, i_z, m)
         raise err
 
@@ -2302,13 +2057,13 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     def record(t, y):
         rec_t.append(t)
         rec_y.append(y.copy())
-        rec_u.append(np.array(aux["u"], dtype=float))
-        rec_uh.append(np.array(aux["u_hat"], dtype=float))
-        rec_thu.append(held["th_u"].copy())
-        rec_ec.append(aux["ec"])
+        rec_u.append(np.array(aux.u, dtype=float))
+        rec_uh.append(np.array(aux.u_hat, dtype=float))
+        rec_thu.append(held.th_u.copy())
+        rec_ec.append(aux.ec)
         if np.all(np.isfinite(y)):
             Xr, _ = X_at(y)
-            rec_diag.append(eng.diagnose(Xr, y[i_th], y[i_G] if ext else None, held["th_u"]))
+            rec_diag.append(eng.diagnose(Xr, y[i_th], y[i_G] if ext else None, held.th_u))
         else:  # pragma: no cover - diverged runs raise before recording
             rec_diag.append((math.nan, math.nan, math.nan))
 
@@ -2470,7 +2225,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         # check, switch-on margin) and decreases V at every point (V' <= gamma V); the Bellman
         # RMS tolerance, which gates the switch during the run, is not required here: the
         # cost comparison is the direct test of what the deployment is for
-        th_uf, th_cf = held["th_u"], y[i_th]
+        th_uf, th_cf = held.th_u, y[i_th]
         ok = stop != "safety" and bool(np.all(np.isfinite(y)) and np.all(np.isfinite(th_uf)))
         why = "the run ended in a safety stop or with non-finite values"
         if ok:
@@ -2518,7 +2273,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     iet = np.diff(ev)
     P = S.problem.safe_set
     th_c = Y[-1, i_th].copy()
-    th_u = held["th_u"].copy()
+    th_u = held.th_u.copy()
     diag = np.asarray(rec_diag, dtype=float).reshape(-1, 3)
     converged, rule = convergence(ts, Y[:, i_th], diag[:, 1], learning=learning and alpha > 0.0)
     return LearningResult(

@@ -38,6 +38,8 @@ from typing import Callable
 
 import numpy as np
 
+from .costs import saturation_cost
+
 __all__ = ["trigger_threshold", "local_lipschitz", "tube_lipschitz", "ball_radius", "bregman_bound_holds"]
 
 
@@ -221,8 +223,6 @@ def bregman_bound_holds(v_hat: np.ndarray, v: np.ndarray, lam: float | None, gam
     >>> bregman_bound_holds(np.array([2.5]), np.array([-1.0]), 1.0, 2.0)
     True
     """
-    from .actor_critic import saturation_cost
-
     v_hat = np.asarray(v_hat, dtype=float)
     v = np.asarray(v, dtype=float)
     R_hat = saturation_cost(v_hat, lam, gamma1)
