@@ -39,12 +39,13 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
 from ..errors import LtlplanError, MissionError
-from .results import (RowWriter, columns, read_header, read_rows, summarize, write_plots,
-                      write_summary)
+from .results import (RowWriter, columns, read_header, read_rows, summarize, validate_rows,
+                      write_plots, write_summary)
 from .spec import Campaign, RunSpec, load_campaign
 from .task import BLAS_ENV, run_rows
 
-__all__ = ["sweep", "SweepResult", "SweepInterrupted", "default_out_dir", "cpu_count", "BLAS_ENV"]
+__all__ = ["sweep", "SweepResult", "SweepInterrupted", "default_out_dir", "cpu_count", "BLAS_ENV",
+           "check_workers", "max_local_workers", "WORKERS_PER_CORE"]
 
 
 
@@ -111,6 +112,33 @@ def cpu_count() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):  # pragma: no cover - not Linux
         return max(1, os.cpu_count() or 1)
+
+
+#: most worker processes of a local cluster, per core this process may use
+WORKERS_PER_CORE = 4
+
+
+def max_local_workers() -> int:
+    """The most worker processes ``sweep`` starts on this machine (:data:`WORKERS_PER_CORE` per core)."""
+    return WORKERS_PER_CORE * cpu_count()
+
+
+def check_workers(workers: Any) -> None:
+    """Refuse a ``workers`` count that is not a whole number from 1 to :func:`max_local_workers`.
+
+    Raises
+    ------
+    MissionError
+        Naming the limit (exit 2).
+    """
+    if workers is None:
+        return
+    limit = max_local_workers()
+    if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= limit:
+        raise MissionError(f"--workers must be a whole number from 1 to {limit} "
+                           f"({WORKERS_PER_CORE} per core of this machine), got {workers!r}",
+                           hint="more processes than that only compete for the same cores; "
+                                "for more, start a Dask cluster and pass --scheduler")
 
 
 #: dask settings of the local cluster: less background work in every process (the event-loop
@@ -196,6 +224,7 @@ def sweep(campaign: Campaign | str | os.PathLike, client: Any = None, *, out: st
     >>> res.summary["rate"], res.summary["rate_wilson95"]  # doctest: +SKIP
     (0.8875, [0.853..., 0.915...])
     """
+    check_workers(workers)
     if not isinstance(campaign, Campaign):
         campaign = load_campaign(campaign)
     out_dir = Path(out) if out is not None else default_out_dir(campaign)
@@ -226,13 +255,16 @@ def _sweep(campaign: Campaign, client, out_dir: Path, workers, scheduler, resume
     sat0 = 0
     meta_path = out_dir / "campaign.json"
     if resume and csv_path.exists():
+        hint = "use another --out folder, or run without --resume to start again"
         old = read_header(csv_path)
         meta = _read_meta(meta_path)
-        if old is not None and (old != header or (meta and meta.get("digest") != campaign.digest)):
+        if old is not None and meta is None:
+            raise MissionError(f"--resume: {meta_path} is missing or unreadable, so nothing ties "
+                               f"{csv_path} to this campaign", hint=hint)
+        if old is not None and (old != header or (meta or {}).get("digest") != campaign.digest):
             raise MissionError(f"--resume: {csv_path} holds the runs of another campaign "
-                               f"(or of an earlier version of this one)",
-                               hint="use another --out folder, or run without --resume to start again")
-        old_rows = read_rows(csv_path, campaign.keys)
+                               f"(or of an earlier version of this one)", hint=hint)
+        old_rows = validate_rows(csv_path, campaign)
         done_ids = {r["run_id"] for r in old_rows}
         sat0 = sum(1 for r in old_rows if r.get("satisfied"))
     _write_meta(meta_path, campaign)
@@ -312,10 +344,12 @@ def _close(own: Sequence[Any]) -> None:
 
 
 def _read_meta(path: Path) -> dict | None:
+    """``campaign.json`` as a mapping, or None when it is missing, unreadable or not one."""
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        meta = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
+    return meta if isinstance(meta, dict) else None
 
 
 def _write_meta(path: Path, campaign: Campaign) -> None:

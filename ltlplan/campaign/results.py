@@ -24,9 +24,11 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
+from ..errors import MissionError
+from ..mission.yamlsafe import read_text_file
 from .task import ROW_COLUMNS, reproduce_args
 
-__all__ = ["columns", "RowWriter", "read_rows", "wilson_interval", "summarize", "write_summary",
+__all__ = ["columns", "RowWriter", "read_rows", "validate_rows", "wilson_interval", "summarize", "write_summary",
            "plot_satisfaction_map", "plot_histograms", "OUTCOME_COLORS"]
 
 _INT = {"run_id", "seed", "exit_code", "events", "solver_steps"}
@@ -137,6 +139,92 @@ def read_rows(path: str | os.PathLike, keys: Sequence[str] = ()) -> list[dict[st
         if len(cells) != len(header):
             continue
         rows.append({c: _parse(c, v, kt) for c, v in zip(header, cells)})
+    return rows
+
+
+#: largest ``runs.csv`` that ``--resume`` reads back, in bytes (100,000 runs take ~15 MB)
+MAX_RUNS_CSV_BYTES = 1_000_000_000
+
+#: exit codes a run's row may hold (0 satisfied, 1 not satisfied, 2 bad input, 3 internal
+#: error or lost worker)
+_ROW_EXIT_CODES = {0, 1, 2, 3}
+
+
+def validate_rows(path: str | os.PathLike, campaign: Any) -> list[dict[str, Any]]:
+    """The rows of a ``runs.csv`` that ``--resume`` continues, each checked against ``campaign``.
+
+    Every line must be a whole row of this campaign: the header is the campaign's, each row has
+    as many cells as the header, its run id is a run of the campaign (``0 <= id < n_runs``) seen
+    once, its varied values and seed are the ones the campaign gives that run (cell for cell, as
+    they were written), its numbers parse, ``satisfied`` is ``true`` or ``false`` and agrees
+    with ``exit_code`` (0 exactly when satisfied).  A torn last line (no newline) is dropped, as
+    :func:`read_rows` does.
+
+    Raises
+    ------
+    MissionError
+        The first line that is not such a row, with the file, the line and what is wrong.
+    """
+    p = Path(path)
+    hint = "use another --out folder, or run without --resume to start again"
+    text = read_text_file(p, max_bytes=MAX_RUNS_CSV_BYTES, what="runs.csv")
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    header = columns(campaign.keys)
+    reader = csv.reader(io.StringIO(text))
+    # a row has at most len(header) cells; no cell of ours is near this (a verdict is a line)
+    limit = csv.field_size_limit()
+    csv.field_size_limit(max(limit, len(text) + 1))
+
+    def bad(line: int, what: str) -> MissionError:
+        return MissionError(f"--resume: line {line}: {what}", path=str(p), line=line, hint=hint)
+
+    rows: list[dict[str, Any]] = []
+    seen: dict[int, int] = {}
+    kt = {k: "value" for k in campaign.keys}
+    first = True
+    try:
+        for cells in reader:
+            line = reader.line_num
+            if first:
+                first = False
+                if cells != header:
+                    raise bad(line, f"the header {cells[:8]} is not this campaign's {header[:8]}")
+                continue
+            if len(cells) != len(header):
+                raise bad(line, f"{len(cells)} cells, the header has {len(header)}")
+            cell = dict(zip(header, cells))
+            try:
+                run_id = int(cell["run_id"])
+            except ValueError:
+                raise bad(line, f"run id {cell['run_id']!r} is not a whole number") from None
+            if not 0 <= run_id < campaign.n_runs:
+                raise bad(line, f"run id {run_id} is not a run of this campaign (0..{campaign.n_runs - 1})")
+            if run_id in seen:
+                raise bad(line, f"run {run_id} is there twice (first on line {seen[run_id]})")
+            seen[run_id] = line
+            spec = campaign.run(run_id)
+            for key, value in (*spec.values.items(), ("seed", spec.seed)):
+                if cell[key] != _cell(value):
+                    raise bad(line, f"run {run_id} has {key} = {cell[key]!r}; the campaign gives it {_cell(value)!r}")
+            try:
+                row = {c: _parse(c, v, kt) for c, v in cell.items()}
+            except ValueError as exc:
+                raise bad(line, f"a value does not parse: {exc}") from None
+            if cell["satisfied"] not in ("true", "false"):
+                raise bad(line, f"satisfied is {cell['satisfied']!r}, not true or false")
+            if row["exit_code"] not in _ROW_EXIT_CODES:
+                raise bad(line, f"exit code {row['exit_code']!r} is not one a run gives (0, 1, 2 or 3)")
+            if (row["exit_code"] == 0) != row["satisfied"]:
+                raise bad(line, f"exit code {row['exit_code']} and satisfied = {cell['satisfied']} disagree")
+            for c in ("events", "solver_steps"):
+                if row[c] is not None and row[c] < 0:
+                    raise bad(line, f"{c} = {row[c]} is negative")
+            rows.append(row)
+    except csv.Error as exc:
+        raise bad(reader.line_num, f"not CSV: {exc}") from None
+    finally:
+        csv.field_size_limit(limit)
     return rows
 
 

@@ -72,7 +72,9 @@ import numpy as np
 
 from ..errors import LtlplanError, MissionError
 from ..mission import schema as S
-from ..mission.yamlsafe import Document, child_path, load_yaml_file, load_yaml_text
+from ..mission.loader import build_mission
+from ..mission.overrides import split_key
+from ..mission.yamlsafe import Document, child_path, load_yaml_file, load_yaml_text, read_text_file
 
 __all__ = ["CAMPAIGN", "Campaign", "RunSpec", "load_campaign", "load_campaign_text",
            "campaign_json_schema", "is_campaign_file", "DISTRIBUTIONS"]
@@ -89,6 +91,38 @@ _PRODUCT = ("grid", "values")
 
 #: most runs a campaign may have (a typo such as count 1e6 is caught before anything runs)
 MAX_RUNS = 10_000_000
+
+#: grid values checked when a campaign is loaded (each check builds the mission once): a grid
+#: with more points is checked at its ends and at evenly spread points between
+MAX_GRID_CHECKS = 5
+
+#: the range of ``integers`` bounds (numpy's 64-bit integers; high is excluded)
+INT64_MIN, INT64_MAX = -(2**63), 2**63 - 1
+
+
+def grid_value(start: float, stop: float, count: int, j: int) -> float:
+    """Value ``j`` of ``numpy.linspace(start, stop, count)``, the same float, without the array.
+
+    Examples
+    --------
+    >>> grid_value(0.0, 1.0, 5, 3), float(np.linspace(0.0, 1.0, 5)[3])
+    (0.75, 0.75)
+    """
+    if not 0 <= j < count:
+        raise IndexError(f"grid index {j} is not in 0..{count - 1}")
+    if count == 1:
+        return float(start)
+    if j == count - 1:
+        return float(stop)
+    div = count - 1
+    delta = np.float64(stop) - np.float64(start)
+    step = delta / div
+    if step == 0:  # numpy's branch for denormal steps
+        y = np.float64(j) / div * delta
+    else:
+        y = np.float64(j) * step
+    return float(y + np.float64(start))
+
 
 #: a key path (checked further by :func:`ltlplan.mission.overrides.split_key`)
 _KEY = r"^[A-Za-z_][A-Za-z0-9_.\[\]-]*$"
@@ -234,7 +268,7 @@ class Campaign:
         return tuple(k for k, (kind, _) in self.vary.items() if kind in _PRODUCT)
 
     def axis(self, key: str) -> list[Any]:
-        """The values of a grid or values key."""
+        """The values of a grid or values key (a list as long as the axis: see :meth:`axis_value`)."""
         kind, arg = self.vary[key]
         if kind == "grid":
             start, stop, count = arg
@@ -243,9 +277,27 @@ class Campaign:
             return list(arg)
         raise KeyError(f"{key} is not a grid or values key")
 
+    def axis_length(self, key: str) -> int:
+        """How many values a grid or values key takes, without building them."""
+        kind, arg = self.vary[key]
+        if kind == "grid":
+            return int(arg[2])
+        if kind == "values":
+            return len(arg)
+        raise KeyError(f"{key} is not a grid or values key")
+
+    def axis_value(self, key: str, j: int) -> Any:
+        """Value ``j`` of a grid or values key: ``axis(key)[j]``, bit for bit, in O(1)."""
+        kind, arg = self.vary[key]
+        if kind == "grid":
+            return grid_value(float(arg[0]), float(arg[1]), int(arg[2]), j)
+        if kind == "values":
+            return arg[j]
+        raise KeyError(f"{key} is not a grid or values key")
+
     @property
     def n_points(self) -> int:
-        return int(math.prod(len(self.axis(k)) for k in self.grid_keys))
+        return int(math.prod(self.axis_length(k) for k in self.grid_keys))
 
     @property
     def n_runs(self) -> int:
@@ -260,12 +312,10 @@ class Campaign:
         if not 0 <= run_id < self.n_runs:
             raise IndexError(f"run {run_id} is not in 0..{self.n_runs - 1}")
         point, _ = divmod(run_id, self.samples)
-        axes = [self.axis(k) for k in self.grid_keys]
-        idx = []
-        for ax in reversed(axes):  # last key varies fastest
-            point, j = divmod(point, len(ax))
-            idx.append(j)
-        grid_vals = dict(zip(self.grid_keys, (ax[j] for ax, j in zip(axes, reversed(idx)))))
+        grid_vals: dict[str, Any] = {}
+        for key in reversed(self.grid_keys):  # last key varies fastest
+            point, j = divmod(point, self.axis_length(key))
+            grid_vals[key] = self.axis_value(key, j)
         rng = np.random.default_rng([self.seed, run_id])
         values: dict[str, Any] = {}
         for key, (kind, arg) in self.vary.items():
@@ -367,13 +417,10 @@ def _build(doc: Document, base: Path, default_name: str, validate: bool) -> Camp
     if not mpath.is_absolute():
         mpath = base / mpath
     try:
-        with open(mpath, "rb") as fh:
-            mission_text = fh.read().decode("utf-8-sig")
-    except OSError as exc:
-        raise _error(doc, "mission", f"cannot read the mission file {str(mpath)!r}: "
-                                     f"{exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise _error(doc, "mission", f"the mission file {str(mpath)!r} is not UTF-8 text") from None
+        mission_text = read_text_file(mpath, what="mission file")
+    except MissionError as exc:
+        where = f" (line {exc.line}, column {exc.column})" if exc.line else ""
+        raise _error(doc, "mission", f"{str(mpath)!r}: {exc.reason}{where}", hint=exc.hint) from None
     vary: dict[str, tuple[str, Any]] = {}
     for key, dist in data["vary"].items():
         (kind, arg), = dist.items()
@@ -383,15 +430,26 @@ def _build(doc: Document, base: Path, default_name: str, validate: bool) -> Camp
             if float(count) != int(count) or int(count) < 1:
                 raise _error(doc, child_path(where, 2), f"grid count must be a whole number >= 1, got {count:g}",
                              hint="grid: [start, stop, count]")
+            if not math.isfinite(float(stop) - float(start)):
+                raise _error(doc, where, f"grid [{start:g}, {stop:g}, ...]: the width stop - start overflows",
+                             hint="a range narrower than about 1.8e308")
             arg = [float(start), float(stop), int(count)]
         elif kind == "uniform":
             lo, hi = float(arg[0]), float(arg[1])
             if not lo < hi:
                 raise _error(doc, where, f"uniform needs low < high, got [{lo:g}, {hi:g}]")
+            if not math.isfinite(hi - lo):
+                raise _error(doc, where, f"uniform [{lo:g}, {hi:g}]: the width high - low overflows",
+                             hint="a range narrower than about 1.8e308")
             arg = [lo, hi]
         elif kind == "integers":
             if not arg[0] < arg[1]:
                 raise _error(doc, where, f"integers needs low < high (high is excluded), got {arg}")
+            for i, bound in enumerate(arg):  # whole numbers (the schema's Integer)
+                if not INT64_MIN <= int(bound) <= INT64_MAX + 1:
+                    raise _error(doc, child_path(where, i), f"integers bound {bound!r} is out of range",
+                                 hint="bounds between -2**63 and 2**63 (high is excluded)")
+            arg = [int(arg[0]), int(arg[1])]
         vary[key] = (kind, arg)
     for key in data["set"]:
         if key in vary:
@@ -405,11 +463,10 @@ def _build(doc: Document, base: Path, default_name: str, validate: bool) -> Camp
                     seed=int(data["seed"]), samples=int(data["samples"]), fixed=dict(data["set"]),
                     vary=vary, worst=int(data["worst"]), path=doc.path, description=data["description"],
                     digest=text_hash.hexdigest()[:16], locations=dict(doc.locations))
-    n = 1
-    for k in camp.grid_keys:
-        n *= len(camp.axis(k))
-    if n * camp.samples > MAX_RUNS:
-        raise _error(doc, "vary", f"the campaign has {n * camp.samples} runs; the limit is {MAX_RUNS}")
+    n = camp.n_runs  # from the axes' lengths: nothing is built before the limit is checked
+    if n > MAX_RUNS:
+        raise _error(doc, "vary", f"the campaign has {n} runs; the limit is {MAX_RUNS}",
+                     hint="fewer grid points, values or samples (or split the campaign)")
     if validate:
         _validate(camp, doc)
     return camp
@@ -419,8 +476,12 @@ def _build(doc: Document, base: Path, default_name: str, validate: bool) -> Camp
 def _candidates(kind: str, arg: Any) -> list[tuple[int | None, Any]]:
     """(index in the argument list or None, value) pairs that a run can take, to check."""
     if kind == "grid":
-        vals = np.linspace(arg[0], arg[1], arg[2])
-        return [(None, float(v)) for v in vals]
+        start, stop, count = arg
+        if count <= MAX_GRID_CHECKS:
+            picks: list[int] | range = range(count)
+        else:  # the ends and evenly spread points between: checking is one mission build each
+            picks = sorted({int(round(i * (count - 1) / (MAX_GRID_CHECKS - 1))) for i in range(MAX_GRID_CHECKS)})
+        return [(None, grid_value(float(start), float(stop), int(count), j)) for j in picks]
     if kind in ("values", "choice"):
         return list(enumerate(arg))
     if kind == "uniform":
@@ -431,12 +492,10 @@ def _candidates(kind: str, arg: Any) -> list[tuple[int | None, Any]]:
 
 
 def _validate(camp: Campaign, doc: Document) -> None:
-    """Check the mission, then every key with every value it can take (one key at a time, with
+    """Check the mission, then every key with the values it can take (a long grid at
+    :data:`MAX_GRID_CHECKS` points; one key at a time, with
     the fixed ``set`` values), through the mission file's own checks
     (:func:`ltlplan.mission.loader.build_mission` with overrides, as ``--set`` does)."""
-    from ..mission.loader import build_mission
-    from ..mission.overrides import split_key
-
     for section, keys in (("set", camp.fixed), ("vary", camp.vary)):
         for key in keys:
             try:

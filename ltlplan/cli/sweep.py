@@ -19,7 +19,7 @@ import sys
 import time
 
 from .._terminal import StatusLine, isatty
-from ..campaign.engine import SweepInterrupted, sweep
+from ..campaign.engine import SweepInterrupted, check_workers, sweep
 from ..campaign.spec import load_campaign
 from ..errors import MissionError
 from ..execute.signals import Terminated, exit_code_of, handle_signals
@@ -88,11 +88,10 @@ def handle(args: argparse.Namespace) -> int:
 
 
 def _handle(args: argparse.Namespace) -> int:
-    if args.workers is not None and args.workers < 1:
-        raise MissionError(f"--workers must be at least 1, got {args.workers}")
     if args.workers is not None and args.scheduler is not None:
         raise MissionError("--workers and --scheduler cannot be used together",
                            hint="--workers sizes the local cluster; an existing cluster has its own workers")
+    check_workers(args.workers)
     campaign = load_campaign(args.campaign)
     show = (not args.quiet) and isatty(sys.stderr)
     bar = ProgressBar(sys.stderr) if show else None

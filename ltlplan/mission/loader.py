@@ -47,7 +47,7 @@ import numpy as np
 from ..errors import (ControllerError, ExpressionError, FormulaClassError, LtlplanError,
                       LTLSyntaxError, MissionError)
 from . import schema as S
-from .yamlsafe import Document, child_path, load_yaml_file, load_yaml_text
+from .yamlsafe import MAX_BYTES, Document, child_path, load_yaml_file, load_yaml_text, read_text_file
 
 if TYPE_CHECKING:
     from .model import Mission
@@ -56,6 +56,9 @@ __all__ = ["load_mission", "load_mission_text"]
 
 #: Overrides as a mapping of dotted keys to values, or as (key, value) pairs (``--set`` order).
 Overrides = Union[Mapping[str, Any], Sequence[tuple[str, Any]]]
+
+#: largest HOA file a mission may name (``specification.cosafe_hoa``), in bytes
+HOA_MAX_BYTES = 10 * MAX_BYTES
 
 _PREDICATE_NAME = re.compile(r"^[a-z][A-Za-z0-9_]*$")
 _LTL_WORDS = {"true", "false", "xor"}
@@ -947,11 +950,10 @@ class _Builder:
         base = Path(self.doc.path).parent if self.doc.path else Path.cwd()
         path = Path(name) if Path(name).is_absolute() else base / name
         try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise self.error(key, f"cannot read the HOA file {path}: "
-                                  f"{getattr(exc, 'strerror', None) or exc}",
-                             hint="the path is relative to the mission file") from None
+            text = read_text_file(path, max_bytes=HOA_MAX_BYTES, what="HOA file")
+        except MissionError as exc:
+            raise self.error(key, f"{path}: {exc.reason}",
+                             hint=exc.hint or "the path is relative to the mission file") from None
         try:
             automaton = Automaton.from_hoa(text)
         except HOAError as exc:

@@ -4,7 +4,8 @@ The file is composed into PyYAML's node graph with :class:`yaml.SafeLoader` (no 
 constructed from a tag), then walked once to build plain Python data (dict, list, str, int,
 float, bool, None) together with the ``(line, column)`` of every key path.  The walk refuses:
 
-* files over :data:`MAX_BYTES` bytes, files that are not UTF-8, empty files;
+* files over :data:`MAX_BYTES` bytes, files that are not UTF-8, empty files, anything that is
+  not a regular file (FIFOs, devices such as ``/dev/zero``, directories: :func:`read_text_file`);
 * explicit tags other than the plain YAML types (``!!python/object...`` and friends);
 * duplicate keys, merge keys (``<<``), non-scalar keys;
 * more than :data:`MAX_NODES` nodes after alias expansion (alias bombs), recursive aliases;
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -35,7 +37,8 @@ import yaml
 
 from ..errors import MissionError
 
-__all__ = ["MAX_BYTES", "MAX_NODES", "Document", "load_yaml_file", "load_yaml_text", "child_path"]
+__all__ = ["MAX_BYTES", "MAX_NODES", "Document", "load_yaml_file", "load_yaml_text", "read_text_file",
+           "child_path"]
 
 #: largest accepted mission file, in bytes
 MAX_BYTES = 1_000_000
@@ -143,6 +146,72 @@ def _error(msg: str, path: str | None, mark=None, *, key: str | None = None, hin
     return MissionError(msg, path=path, key=key or None, line=line, column=column, hint=hint)
 
 
+def read_text_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES,
+                   what: str = "mission file") -> str:
+    """The text of a regular file of at most ``max_bytes`` bytes (UTF-8, a BOM dropped).
+
+    Every file ltlplan reads from a user (missions, campaigns, HOA automata, ``runs.csv``) goes
+    through here, so that no input is unbounded: a FIFO, a device (``/dev/zero``), a directory
+    or a socket is refused before it is opened (opening a FIFO would block, reading
+    ``/dev/zero`` would never end), and at most ``max_bytes + 1`` bytes are ever read.
+
+    Parameters
+    ----------
+    path : path-like
+    max_bytes : int
+        The limit (:data:`MAX_BYTES` for missions and campaigns).
+    what : str
+        What the file is, for the message ("mission file", "HOA file", ...).
+
+    Raises
+    ------
+    MissionError
+        Not a regular file, unreadable, too large, or not UTF-8 (with the line and column of
+        the first bad byte).
+
+    Examples
+    --------
+    >>> try:
+    ...     read_text_file("/dev/zero")
+    ... except MissionError as exc:
+    ...     print(exc.reason)
+    cannot read the mission file: it is not a regular file (a character device)
+    """
+    name = os.fspath(path)
+    try:
+        st = os.stat(name)
+    except OSError as exc:
+        raise _error(f"cannot read the {what}: {exc.strerror or exc}", name) from None
+    if not stat.S_ISREG(st.st_mode):
+        raise _error(f"cannot read the {what}: it is not a regular file ({_kind_of(st.st_mode)})", name,
+                     hint="give the path of an ordinary file")
+    if st.st_size > max_bytes:
+        raise _error(f"{what} too large ({st.st_size} bytes; the limit is {max_bytes} bytes)", name)
+    try:
+        with open(name, "rb") as fh:
+            raw = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise _error(f"cannot read the {what}: {exc.strerror or exc}", name) from None
+    if len(raw) > max_bytes:
+        raise _error(f"{what} too large (more than {max_bytes} bytes)", name)
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        before = raw[: exc.start]
+        line = before.count(b"\n") + 1
+        column = exc.start - (before.rfind(b"\n") + 1) + 1
+        raise _error(f"the {what} is not valid UTF-8 text", name, line=line, column=column) from None
+
+
+def _kind_of(mode: int) -> str:
+    for test, kind in ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return kind
+    return "not a plain file"  # pragma: no cover
+
+
 def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> Document:
     """Read and parse a mission file (see the module docstring for what is refused).
 
@@ -152,23 +221,7 @@ def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> Do
         With the file name, line and column.
     """
     name = os.fspath(path)
-    try:
-        size = os.path.getsize(name)
-        if size > max_bytes:
-            raise _error(f"file too large ({size} bytes; the limit is {max_bytes} bytes)", name)
-        with open(name, "rb") as fh:
-            raw = fh.read(max_bytes + 1)
-    except OSError as exc:
-        raise _error(f"cannot read the mission file: {exc.strerror or exc}", name) from None
-    if len(raw) > max_bytes:
-        raise _error(f"file too large (more than {max_bytes} bytes)", name)
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        before = raw[: exc.start]
-        line = before.count(b"\n") + 1
-        column = exc.start - (before.rfind(b"\n") + 1) + 1
-        raise _error("the file is not valid UTF-8 text", name, line=line, column=column) from None
+    text = read_text_file(name, max_bytes=max_bytes)
     return load_yaml_text(text, path=name, max_bytes=max_bytes)
 
 
