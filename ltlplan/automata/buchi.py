@@ -29,11 +29,15 @@ enumerated):
    accepting cycle can be reached) are removed; acceptance marks on edges between strongly
    connected components (which no cycle uses) are dropped; sets present on every edge
    of every cycle are removed and sets with equal edges merged; bisimilar states (same
-   guarded edges to equivalent states with the same marks) are merged.
+   guarded edges to equivalent states with the same marks) are merged; states that
+   simulate each other (direct simulation, marks included) are merged, and the letters of
+   an edge that an edge to a simulating target with at least its marks also reads are
+   removed from it (automata up to 300 states).
 6. State-based Büchi (``state_based=True``, the default, what ``ltl2tgba -B`` gives):
    the generalized automaton is degeneralized per strongly connected component (a counter
    over the sets that matter in the component; a component is entered at its accepting
-   level), then simplified again (dead states, bisimulation with acceptance).
+   level), then simplified again (dead states, bisimulation and simulation with
+   acceptance).
 
 Conventions
 -----------
@@ -974,18 +978,98 @@ def _degeneralize(n: int, edges: list[list[_Edge]], num_sets: int):
     return len(states), out, 0
 
 
+#: direct simulation is computed on automata up to this many states (quadratic in them)
+_SIMULATION_LIMIT = 300
+
+
+def _direct_simulation(b: BDD, n: int, edges: list[list[_Edge]]) -> list[set[int]]:
+    """``sim[q]``: the states ``r`` that directly simulate ``q`` (every edge
+    ``q -a,m-> q'`` is matched by an edge ``r -a,m'-> r'`` with ``m <= m'`` and ``r'``
+    simulating ``q'``); the greatest such relation, by refinement."""
+    sim = [set(range(n)) for _ in range(n)]
+    changed = True
+    while changed:
+        changed = False
+        for q in range(n):
+            out_q = edges[q]
+            for r in list(sim[q]):
+                if r == q:
+                    continue
+                out_r = edges[r]
+                for t, g, m in out_q:
+                    cover = 0
+                    st = sim[t]
+                    for t2, g2, m2 in out_r:
+                        if t2 in st and m <= m2:
+                            cover = b.or_(cover, g2)
+                    if b.and_(g, b.not_(cover)) != 0:
+                        sim[q].discard(r)
+                        changed = True
+                        break
+    return sim
+
+
+def _reduce_by_simulation(b: BDD, n: int, edges: list[list[_Edge]]):
+    """Merge the states that simulate each other (direct simulation), then remove the
+    letters of an edge that an edge to a state simulating its target, with at least its
+    marks, also reads ("little brothers").  Both preserve the language."""
+    if n > _SIMULATION_LIMIT or n < 2:
+        return n, edges
+    sim = _direct_simulation(b, n, edges)
+    cls = list(range(n))
+    for q in range(n):
+        for r in sim[q]:
+            if r < cls[q] and q in sim[r]:
+                cls[q] = r
+    ids = {c: i for i, c in enumerate(sorted(set(cls)))}
+    k = len(ids)
+    rep = [0] * k
+    for q in range(n - 1, -1, -1):
+        rep[ids[cls[q]]] = q
+    csim = [{ids[cls[r]] for r in sim[rep[c]]} for c in range(k)]
+    out: list[list[_Edge]] = []
+    for c in range(k):
+        grouped: dict[tuple[int, frozenset], int] = {}
+        for q in range(n):
+            if ids[cls[q]] != c:
+                continue
+            for t, g, m in edges[q]:
+                key = (ids[cls[t]], m)
+                grouped[key] = b.or_(grouped.get(key, 0), g)
+        row = list(grouped.items())
+        pruned = []
+        for (t1, m1), g1 in row:
+            for (t2, m2), g2 in row:
+                if (t2, m2) != (t1, m1) and m1 <= m2 and t2 in csim[t1]:
+                    g1 = b.and_(g1, b.not_(g2))
+            if g1 != 0:
+                pruned.append((t1, g1, m1))
+        out.append(pruned)
+    # the initial state's class first
+    c0 = ids[cls[0]]
+    if c0 != 0:
+        perm = [c0] + [c for c in range(k) if c != c0]
+        new = {c: i for i, c in enumerate(perm)}
+        out = [[(new[t], g, m) for t, g, m in out[c]] for c in perm]
+    return k, out
+
+
 def _finish(b: BDD, n: int, edges: list[list[_Edge]], num_sets: int, *, state_based: bool):
-    """Trim, simplify the sets (transition-based), merge bisimilar states, trim again."""
-    n, edges = _trim(n, edges, num_sets, strip=not state_based)
-    if state_based:
-        marks = marks_of_states(n, edges)
-        n, edges = _merge_bisimilar(b, n, edges, marks)
-        n, edges = _trim(n, edges, num_sets, strip=False)
-        marks = marks_of_states(n, edges)
-        return n, tuple(tuple(r) for r in edges), tuple(marks)
-    n, edges = _merge_bisimilar(b, n, edges)
-    n, edges = _trim(n, edges, num_sets)
-    return n, tuple(tuple(r) for r in edges), (frozenset(),) * n
+    """Trim, merge bisimilar states, reduce by direct simulation, trim again."""
+    strip = not state_based
+    n, edges = _trim(n, edges, num_sets, strip=strip)
+    for _ in range(3):
+        before = (n, sum(map(len, edges)))
+        if state_based:
+            n, edges = _merge_bisimilar(b, n, edges, marks_of_states(n, edges))
+        else:
+            n, edges = _merge_bisimilar(b, n, edges)
+        n, edges = _reduce_by_simulation(b, n, edges)
+        n, edges = _trim(n, edges, num_sets, strip=strip)
+        if (n, sum(map(len, edges))) == before:
+            break
+    marks = marks_of_states(n, edges) if state_based else [frozenset()] * n
+    return n, tuple(tuple(r) for r in edges), tuple(marks)
 
 
 def translate_buchi(formula: Formula | str, *, state_based: bool = True,
@@ -1040,6 +1124,7 @@ def translate_buchi(formula: Formula | str, *, state_based: bool = True,
     n, edges = _trim(n, edges, num_sets)
     edges, num_sets = _simplify_sets(n, edges, num_sets)
     n, edges = _merge_bisimilar(b, n, edges)
+    n, edges = _reduce_by_simulation(b, n, edges)
     n, edges = _trim(n, edges, num_sets)
     edges, num_sets = _simplify_sets(n, edges, num_sets)
     if state_based:

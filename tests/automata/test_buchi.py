@@ -259,3 +259,20 @@ def test_from_hoa_is_linear():
     assert times[1] < 8 * times[0] + 0.05, times  # 4x the text: linear is ~4x, quadratic ~16x
     with pytest.raises(HOAError, match="limit"):
         BuchiAutomaton.from_hoa(_chain(100), max_states=99)
+
+
+def test_bench_table(capsys):
+    """bench/translate_buchi.py: the usual patterns within 2x of Spot's -B counts, checked."""
+    import importlib.util
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "bench" / "translate_buchi.py"
+    spec = importlib.util.spec_from_file_location("bench_translate_buchi", path)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.main(["--only", "usual", "--check", "5"]) == 0
+    out = capsys.readouterr().out
+    assert "0 wrong" in out and "7 formulas with a Spot count: 7 within 2x" in out
+    for name, text, spot_b, _ in bench.USUAL:
+        if spot_b:
+            assert translate_buchi(text).num_states <= 2 * spot_b, name
