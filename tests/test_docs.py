@@ -104,3 +104,137 @@ def test_docs_python_example_runs(page, index, code, tmp_path):
     proc = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True, text=True,
                           timeout=300, env=env)
     assert proc.returncode == 0, f"docs/{page}, example {index} failed:\n{code}\n{proc.stderr}"
+
+
+# ---- citations: every file and section the repository cites exists -----------------------------
+
+CITING = ["ltlplan/**/*.py", "tests/**/*.py", "tests/**/*.yaml", "missions/**/*.yaml", "bench/**/*.py",
+          "bench/**/*.md", "examples/**/*.py", "docs/**/*.md", "README.md", ".ci/run", "mkdocs.yml",
+          "pyproject.toml"]
+_MD_FILE = re.compile(r"(?<![\w/.-])((?:[\w-]+/)*[\w-]+\.md)\b")
+# a path into the repository's own folders (ltlplan/grammar/ is where the wheel installs grammar/)
+_REPO_PATH = re.compile(r"(?<![\w/.-])((?:ltlplan|tests|bench|missions|examples|grammar|docs)/[\w/.-]*[\w-]"
+                        r"\.(?:py|yaml|lark|json|md|txt))\b")
+_SECTION = r"""(?:[,:]?\s+(?:section\s+)?|\s*\()["“]([^"”\n]{3,80})["”]"""
+_DOCS_SECTION = re.compile(r"(docs/(?:[\w-]+/)*[\w-]+\.md)" + _SECTION)
+_README_SECTION = re.compile(r"README(?:\.md)?" + _SECTION)
+
+
+def _headings(path: Path) -> set[str]:
+    text = path.read_text(encoding="utf-8")
+    text = re.sub(r"^```.*?^```", "", text, flags=re.M | re.S)
+    out = set()
+    for title in re.findall(r"^#{1,6} (.+?)\s*$", text, re.M):
+        title = re.sub(r"\s*\{#[^}]*\}$", "", title)
+        out.add(title.replace("`", "").strip().lower())
+    return out
+
+
+def broken_citations(text: str, where: Path) -> list[str]:
+    """The citations in ``text`` (of the file ``where``) of files or sections that do not exist."""
+    problems = []
+    text = re.sub(r"[ \t]*\n[ \t]*(?:#[ \t]*)?", " ", text)   # a citation may run over lines
+    for name in _MD_FILE.findall(text):
+        if not any((base / name).is_file() for base in (ROOT, where.parent, DOCS)):
+            problems.append(f"{name}: no such file in the repository")
+    for name in _REPO_PATH.findall(text):
+        if not name.startswith("ltlplan/grammar/") and not (ROOT / name).exists() and not (where.parent / name).exists():
+            problems.append(f"{name}: no such file in the repository")
+    for page, section in _DOCS_SECTION.findall(text):
+        path = ROOT / page
+        if path.is_file() and section.replace("`", "").strip().lower() not in _headings(path):
+            problems.append(f'{page} "{section}": no such section')
+    for section in _README_SECTION.findall(text):
+        if section.replace("`", "").strip().lower() not in _headings(ROOT / "README.md"):
+            problems.append(f'README "{section}": no such section of README.md')
+    return problems
+
+
+@pytest.mark.xfail(strict=True, reason="the code still cites README headings and developer notes; "
+                   "replaced by docs/ citations in one last commit, which removes this mark")
+def test_every_cited_file_and_section_exists():
+    problems = []
+    for pattern in CITING:
+        for path in sorted(ROOT.glob(pattern)):
+            if path.is_file() and ".venv" not in path.parts and path != Path(__file__).resolve():
+                text = path.read_text(encoding="utf-8", errors="replace")
+                problems += [f"{path.relative_to(ROOT)}: {p}" for p in broken_citations(text, path)]
+    assert not problems, "citations of files or sections that are not in the repository:\n" + "\n".join(problems)
+
+
+def test_the_citation_check_fails_on_a_broken_citation():
+    here = ROOT / "ltlplan" / "control" / "x.py"
+    missing_note = "controller" + "-math.md"          # spelled apart so that this file does not cite it
+    assert broken_citations(f"see ``{missing_note}`` section 3", here)
+    assert broken_citations('docs/theory/trigger.md, "A section that is not there"', here)
+    assert broken_citations('docs/theory/nope.md "How the trigger is derived"', here)
+    assert broken_citations('(README "How the trigger is derived")', here)
+    assert not broken_citations('docs/theory/trigger.md, "How the trigger is derived"', here)
+    assert not broken_citations('docs/theory/holds.md "Events that chatter"; docs/cli.md', here)
+    assert not broken_citations('README.md, "Quick start"', here)
+    assert broken_citations("the layout of ``ltlplan/cli.py``", here)
+    assert not broken_citations("``ltlplan/control/trigger.py``, missions/paper_example.yaml", here)
+    assert broken_citations('(docs/theory/trigger.md "How the\n    # trigger is not derived")', here)
+    assert not broken_citations('(docs/theory/trigger.md "How the\n    # trigger is derived")', here)
+
+
+def test_the_reference_example_is_the_shipped_mission(tmp_path):
+    import ltlplan
+
+    page = (DOCS / "missions.md").read_text(encoding="utf-8")
+    block = re.findall(r"^```yaml\n(.*?)^```", page, re.M | re.S)[0]
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert block in readme, "the README's example mission and docs/missions.md's differ"
+    path = tmp_path / "paper_example.yaml"
+    path.write_text(block, encoding="utf-8")
+    documented, shipped = ltlplan.load_mission(path), ltlplan.load_mission(ROOT / "missions" / "paper_example.yaml")
+    assert documented.name == shipped.name
+    assert documented.specification.cosafe_text == shipped.specification.cosafe_text
+    assert documented.specification.safe_text == shipped.specification.safe_text
+    assert documented.simulation == shipped.simulation
+    # the shipped file also spells out some defaults: the controllers built are the same
+    assert documented.controller.name == shipped.controller.name
+    built, built_shipped = documented.controller.build().get_params(), shipped.controller.build().get_params()
+    assert built.keys() == built_shipped.keys()
+    for key, value in built_shipped.items():
+        if key == "exploration":   # a mapping in the file, the default Exploration in the docs
+            assert (built[key].amplitude, built[key].until) == (value["amplitude"], value["until"])
+        else:
+            assert repr(built[key]) == repr(value) or built[key] == value, key
+    assert list(documented.initial_state) == list(shipped.initial_state)
+
+
+def test_the_tests_the_pages_cite_exist():
+    defined = set()
+    for path in (ROOT / "tests").rglob("*.py"):
+        defined |= set(re.findall(r"^\s*def (test_\w+)", path.read_text(encoding="utf-8"), re.M))
+    cited = set()
+    for page in [*DOCS.rglob("*.md"), ROOT / "README.md"]:
+        cited |= set(re.findall(r"`(test_\w+)`", page.read_text(encoding="utf-8")))
+    assert cited, "the pages cite no test by name"
+    assert not cited - defined, f"the pages cite tests that do not exist: {sorted(cited - defined)}"
+
+
+def _command_blocks() -> list[tuple[str, str, str]]:
+    """(page, command, output) of every ```text block that starts with ``$ ltlplan``."""
+    out = []
+    for page in sorted(DOCS.rglob("*.md")):
+        for block in re.findall(r"^```text\n(\$ ltlplan .*?)^```", page.read_text(encoding="utf-8"), re.M | re.S):
+            command, _, output = block.partition("\n")
+            out.append((str(page.relative_to(DOCS)), command[2:], output))
+    return out
+
+
+def test_the_pages_show_commands_with_their_output():
+    assert len(_command_blocks()) >= 3
+
+
+@pytest.mark.parametrize("page, command, output", _command_blocks() if DOCS.exists() else [])
+def test_a_command_on_a_page_prints_what_the_page_shows(page, command, output):
+    import shlex
+
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
+    proc = subprocess.run([sys.executable, "-m", "ltlplan", *shlex.split(command)[1:]], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120, env=env)
+    printed = [line.rstrip() for line in (proc.stdout + proc.stderr).splitlines()]
+    assert printed == [line.rstrip() for line in output.splitlines()], f"docs/{page}: `{command}` prints otherwise"
