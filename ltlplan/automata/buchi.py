@@ -73,7 +73,7 @@ from ..logic.normal import atoms as _atoms_of
 from ..logic.normal import nnf, simplify
 from ..logic.syntax import (FALSE, TRUE, Always, And, Atom, Const, Eventually, Formula, Next, Not,
                             Or, Release, StrongRelease, Until, WeakUntil, and_, as_formula, depth,
-                            or_)
+                            fold, or_)
 from ._minimize import natural_key
 from .bdd import BDD
 
@@ -794,6 +794,140 @@ class _Translator:
         return len(queue), edges, num_sets
 
 
+# -- rewriting of recurrence and persistence (before the translation) -------------------------
+def _is_suspendable(f: Formula, memo: dict) -> bool:
+    """``G F x``, ``F G x`` and what is built from them with ``& | X F G``: formulas whose
+    truth does not depend on any finite prefix (``s = X s = F s = G s``)."""
+    hit = memo.get(f)
+    if hit is None:
+        if isinstance(f, (Always, Eventually)) and isinstance(f.operand, (Always, Eventually)) \
+                and type(f.operand) is not type(f):
+            hit = True
+        elif isinstance(f, (And, Or)):
+            hit = all(_is_suspendable(x, memo) for x in f.operands)
+        elif isinstance(f, (Next, Always, Eventually)):
+            hit = _is_suspendable(f.operand, memo)
+        else:
+            hit = False
+        memo[f] = hit
+    return hit
+
+
+def _rewrite_suspendable(f: Formula) -> Formula:
+    """Equivalent rewrites (infinite words) that give smaller automata, bottom-up on a
+    formula in negation normal form (``s`` suspendable, see :func:`_is_suspendable`):
+
+    - ``X s = F s = G s = s``;
+    - under ``G``, a conjunct ``X F y`` is ``F y`` (``G(a & X F y) = G a & G F y``);
+      under ``F``, a disjunct ``X G y`` is ``G y``;
+    - ``G F (a & F y) = G F (a & X F y) = G F a & G F y``, ``G F (a & s) = G F a & s``,
+      ``G F X y = G F y``; dually ``F G (a | G y) = F G a | F G y``, ``F G X y = F G y``;
+    - ``F a | F b | s = F (a | b | s)`` (one eventuality instead of several);
+      ``F G a & F G b = F G (a & b)``.
+    """
+    memo: dict = {}
+
+    def susp(x):
+        return _is_suspendable(x, memo)
+
+    def strip_xf(ops, inner):  # X F y -> F y (under G), X G y -> G y (under F)
+        return [x.operand if isinstance(x, Next) and isinstance(x.operand, inner) else x
+                for x in ops]
+
+    def gf(y: Formula) -> Formula:
+        """G F y, with y's eventual conjuncts split out."""
+        while isinstance(y, Next):
+            y = y.operand
+        ops = list(y.operands) if isinstance(y, And) else [y]
+        out, rest = [], []
+        for x in ops:
+            if isinstance(x, Next) and isinstance(x.operand, Eventually):
+                x = x.operand
+            if isinstance(x, Eventually):
+                out.append(gf(x.operand))
+            elif susp(x):
+                out.append(x)
+            else:
+                rest.append(x)
+        if rest:
+            out.append(Always(Eventually(and_(*rest))))
+        return and_(*out)
+
+    def fg(y: Formula) -> Formula:
+        """F G y, with y's universal disjuncts split out."""
+        while isinstance(y, Next):
+            y = y.operand
+        ops = list(y.operands) if isinstance(y, Or) else [y]
+        out, rest = [], []
+        for x in ops:
+            if isinstance(x, Next) and isinstance(x.operand, Always):
+                x = x.operand
+            if isinstance(x, Always):
+                out.append(fg(x.operand))
+            elif susp(x):
+                out.append(x)
+            else:
+                rest.append(x)
+        if rest:
+            out.append(Eventually(Always(or_(*rest))))
+        return or_(*out)
+
+    def build(g: Formula, kids: list) -> Formula:
+        if not kids:
+            return g
+        if isinstance(g, Next):
+            x = kids[0]
+            return x if susp(x) else Next(x)
+        if isinstance(g, Always):
+            x = kids[0]
+            if susp(x):
+                return x
+            if isinstance(x, Eventually):
+                return gf(x.operand)
+            if isinstance(x, Next) and isinstance(x.operand, Eventually):
+                return gf(x.operand.operand)
+            if isinstance(x, And):  # G (a & F y) = G a & G F y
+                ops = strip_xf(x.operands, Eventually)
+                ev = [gf(y.operand) for y in ops if isinstance(y, Eventually)]
+                rest = [y for y in ops if not isinstance(y, Eventually)]
+                return and_(*ev, Always(and_(*rest))) if ev else Always(and_(*ops))
+            return Always(x)
+        if isinstance(g, Eventually):
+            x = kids[0]
+            if susp(x):
+                return x
+            if isinstance(x, Always):
+                return fg(x.operand)
+            if isinstance(x, Next) and isinstance(x.operand, Always):
+                return fg(x.operand.operand)
+            if isinstance(x, Or):  # F (a | G y) = F a | F G y
+                ops = strip_xf(x.operands, Always)
+                un = [fg(y.operand) for y in ops if isinstance(y, Always)]
+                rest = [y for y in ops if not isinstance(y, Always)]
+                return or_(*un, Eventually(or_(*rest))) if un else Eventually(or_(*ops))
+            return Eventually(x)
+        if isinstance(g, Or):
+            evs = [x for x in kids if isinstance(x, Eventually)]
+            more = [x for x in kids if susp(x) and not isinstance(x, Eventually)]
+            if evs and len(evs) + len(more) >= 2:
+                rest = [x for x in kids if x not in evs and x not in more]
+                inner = [x.operand for x in evs] + more
+                return or_(Eventually(or_(*inner)), *rest)
+            return or_(*kids)
+        if isinstance(g, And):
+            pers = [x for x in kids if isinstance(x, Eventually) and isinstance(x.operand, Always)]
+            if len(pers) >= 2:
+                rest = [x for x in kids if x not in pers]
+                inner = [x.operand.operand for x in pers]  # type: ignore[attr-defined]
+                return and_(Eventually(Always(and_(*inner))), *rest)
+            return and_(*kids)
+        if isinstance(g, Not):
+            return g
+        return type(g)(*kids)
+
+    return simplify(fold(f, build))
+
+
 def _formula_key(f: Formula):
     from ..logic.printing import to_string
 
@@ -920,7 +1054,8 @@ def _merge_bisimilar(b: BDD, n: int, edges: list[list[_Edge]], state_marks=None)
 
 
 def _degeneralize(n: int, edges: list[list[_Edge]], num_sets: int):
-    """Per-component counter degeneralization to state-based Büchi.
+    """Per-component counter degeneralization to state-based Büchi (a component is
+    entered at the level of an existing copy of the state when there is one).
     Returns ``(n, edges, init)`` with marks ``{0}`` on the edges leaving accepting states."""
     comp = _sccs(n, [[t for t, _, _ in row] for row in edges])
     internal: dict[int, list[frozenset]] = {}
@@ -935,12 +1070,18 @@ def _degeneralize(n: int, edges: list[list[_Edge]], num_sets: int):
         if union >= full:  # accepting component: the sets not on all of its internal edges
             relevant[c] = [k for k in range(num_sets) if not all(k in mk for mk in marks)]
 
-    def entry(q: int) -> int:
-        r = relevant.get(comp[q])
-        return len(r) if r is not None else 0
-
     index: dict[tuple[int, int], int] = {}
     states: list[tuple[int, int]] = []
+    first_level: dict[int, int] = {}
+
+    def entry(q: int) -> int:
+        # entering a component: any level is right (only the limit counts); reuse the
+        # level of a copy of q that exists already, else start at the accepting level
+        hit = first_level.get(q)
+        if hit is not None:
+            return hit
+        r = relevant.get(comp[q])
+        return len(r) if r is not None else 0
 
     def get(q: int, level: int) -> int:
         key = (q, level)
@@ -948,6 +1089,7 @@ def _degeneralize(n: int, edges: list[list[_Edge]], num_sets: int):
         if v is None:
             v = index[key] = len(states)
             states.append(key)
+            first_level.setdefault(q, level)
         return v
 
     get(0, entry(0))
@@ -1117,7 +1259,7 @@ def translate_buchi(formula: Formula | str, *, state_based: bool = True,
         raise InvalidArgumentError(f"the formula is nested {d} operators deep; the Büchi "
                                    f"translator handles up to {_MAX_DEPTH}")
     atoms = tuple(sorted(_atoms_of(f), key=natural_key))
-    g = simplify(nnf(f))
+    g = _rewrite_suspendable(simplify(nnf(f)))
     tr = _Translator(atoms, max_states)
     n, edges, num_sets = tr.build(g)
     b = tr.b

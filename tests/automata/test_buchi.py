@@ -56,6 +56,61 @@ def test_language_large(f, words, state_based):
     _check_language(f, words, state_based)
 
 
+def _recurrence_formulas():
+    """Random formulas rich in G F, F G, X F, X G and Boolean mixtures of them."""
+    from ltlplan.logic.syntax import Always, Eventually, Next, Not, Until, and_, or_
+
+    leaves = st.sampled_from([parse(x) for x in ("p", "q", "r", "!p", "!q")])
+    wrap = [lambda x: Always(Eventually(x)), lambda x: Eventually(Always(x)),
+            lambda x: Next(Eventually(x)), lambda x: Next(Always(x)), Next, Eventually, Always,
+            Not]
+
+    def extend(children):
+        return st.one_of(
+            st.tuples(st.sampled_from(wrap), children).map(lambda t: t[0](t[1])),
+            st.lists(children, min_size=2, max_size=3).map(lambda xs: and_(*xs)),
+            st.lists(children, min_size=2, max_size=3).map(lambda xs: or_(*xs)),
+            st.tuples(children, children).map(lambda t: Until(*t)),
+        )
+
+    return st.recursive(leaves, extend, max_leaves=7)
+
+
+@settings(max_examples=250, deadline=None, derandomize=True, suppress_health_check=HC)
+@given(_recurrence_formulas(), st.lists(lassos, min_size=25, max_size=25))
+def test_recurrence_rewrites_and_language(f, words):
+    """The rewrites of G F / F G / X keep the meaning, and so does the automaton."""
+    from ltlplan.automata.buchi import _rewrite_suspendable
+    from ltlplan.logic import nnf, simplify
+
+    g = _rewrite_suspendable(simplify(nnf(f)))
+    for u, v in words:
+        assert holds_lasso(g, u, v) == holds_lasso(f, u, v), (to_string(f), to_string(g), u, v)
+    _check_language(f, words[:8], True)
+    _check_language(f, words[:8], False)
+
+
+@pytest.mark.parametrize("text, rewritten", [
+    ("G (p0 & X (F (p1 & X (F (p2 & X F p3)))))", "G p0 & G F p1 & G F p2 & G F p3"),
+    ("G F a -> G F b", "F (G !a | G F b)"),
+    ("F G a & F G b", "F G (a & b)"),
+    ("X G F a", "G F a"),
+    ("G F (a & X b)", "G F (a & X b)"),           # not split: X b is not eventual
+    ("F G (a | X G b)", "F G a | F G b"),
+    ("G (a & X F b)", "G a & G F b"),
+])
+def test_recurrence_rewrites(text, rewritten):
+    from ltlplan.automata.buchi import _rewrite_suspendable
+    from ltlplan.logic import nnf, simplify
+
+    got = _rewrite_suspendable(simplify(nnf(parse(text))))
+    want = simplify(nnf(parse(rewritten)))
+    assert sorted(map(to_string, got.operands if type(got) is type(want) and hasattr(got, "operands")
+                      else [got])) == \
+        sorted(map(to_string, want.operands if type(got) is type(want) and hasattr(want, "operands")
+                   else [want]))
+
+
 @pytest.mark.parametrize("text, accepted, rejected", [
     ("G F p", ([], [{"p"}, set()]), ([{"p"}], [set()])),
     ("F G p", ([set(), {"p"}], [{"p"}]), ([], [{"p"}, set()])),
@@ -85,7 +140,7 @@ def test_atoms_outside_the_formula_are_ignored():
     ("F G a", 2, 2),            # Spot: 2, 2
     ("G F a & G F b", 3, 1),    # Spot: 3, 1 (2 sets)
     ("G (a -> F b)", 2, 2),     # Spot: 2, 2
-    ("G F a -> G F b", 5, 4),   # Spot: 4 (-B)
+    ("G F a -> G F b", 4, 3),   # Spot: 4, 3
     ("F a", 2, 2),
     ("a U b", 2, 2),
     ("G a", 1, 1),
