@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
 from ..errors import LtlplanError, MissionError
+from ..report.files import FolderLock, OutputFolderError, atomic_write_text, refuse_inputs_as_outputs
 from .results import (RowWriter, columns, read_header, read_rows, summarize, validate_rows,
                       write_plots, write_summary)
 from .spec import Campaign, RunSpec, load_campaign
@@ -228,10 +229,10 @@ def sweep(campaign: Campaign | str | os.PathLike, client: Any = None, *, out: st
     if not isinstance(campaign, Campaign):
         campaign = load_campaign(campaign)
     out_dir = Path(out) if out is not None else default_out_dir(campaign)
-    from ..report.files import FolderLock, refuse_inputs_as_outputs
-
     refuse_inputs_as_outputs([out_dir] + [out_dir / n for n in OUTPUT_NAMES],
                              [campaign.path, campaign.mission_path])
+    if not resume:  # --resume checks the folder's campaign.json and rows itself
+        _refuse_strangers(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with FolderLock(out_dir / LOCK_NAME, "sweep"):  # one sweep per output folder
         return _sweep(campaign, client, out_dir, workers, scheduler, resume, progress, plots, window)
@@ -343,6 +344,26 @@ def _close(own: Sequence[Any]) -> None:
                 pass
 
 
+def _refuse_strangers(out_dir: Path) -> None:
+    """Refuse a folder holding a file under a sweep's output names that no sweep wrote.
+
+    A sweep owns the folder's outputs when its ``campaign.json`` (written first) is there and is
+    a sweep's; otherwise a ``runs.csv``, ``summary.json`` or plot of that name is the user's and
+    would be overwritten.
+    """
+    if not out_dir.is_dir():
+        return
+    meta = _read_meta(out_dir / "campaign.json")
+    if meta is not None and "digest" in meta:
+        return
+    strangers = sorted(n for n in OUTPUT_NAMES if (out_dir / n).exists())
+    if strangers:
+        raise OutputFolderError(
+            f"the output folder {out_dir} holds {', '.join(strangers)}, which no sweep of ltlplan "
+            f"wrote (no campaign.json of a sweep): the sweep would overwrite them; choose another "
+            f"--out, or move them away")
+
+
 def _read_meta(path: Path) -> dict | None:
     """``campaign.json`` as a mapping, or None when it is missing, unreadable or not one."""
     try:
@@ -353,8 +374,6 @@ def _read_meta(path: Path) -> dict | None:
 
 
 def _write_meta(path: Path, campaign: Campaign) -> None:
-    from ..report.files import atomic_write_text
-
     atomic_write_text(path, json.dumps({"campaign": campaign.name, "digest": campaign.digest,
                                         "runs": campaign.n_runs, "keys": list(campaign.keys),
                                         "mission": str(campaign.mission_path),

@@ -125,7 +125,7 @@ def record_failure(out: Path, mission_path: str, exc: BaseException) -> None:
         return
     stem = Path(str(mission_path)).stem
     try:
-        OutputWriter(out).fail(SimpleNamespace(name=stem, path=str(mission_path)),
+        OutputWriter(out, inputs=[mission_path]).fail(SimpleNamespace(name=stem, path=str(mission_path)),
                                f"{type(exc).__name__}: {exc}", reason="error")
     except Exception:  # noqa: BLE001 - the error itself is what the user must see
         pass

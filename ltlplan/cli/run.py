@@ -124,7 +124,7 @@ def _handle(args: argparse.Namespace, say: Out) -> int:
 
     if args.plan_only:
         plan = runner._plan(mission)
-        written = write_plan_outputs(plan, out, inputs=[args.mission])
+        written = write_plan_outputs(plan, out, inputs=[args.mission, *mission.input_files])
         if args.json:
             say(json.dumps(to_jsonable(plan.to_dict()), indent=2))
         elif not args.quiet:

@@ -636,7 +636,8 @@ def _run(mission, progress, out_dir, plots: bool) -> MissionResult:
     if out_dir is not None:
         from ..report import OutputWriter
 
-        writer = OutputWriter(out_dir, inputs=[getattr(mission, "path", None)])
+        writer = OutputWriter(out_dir, inputs=getattr(mission, "input_files", None)
+                              or [getattr(mission, "path", None)])
         try:
             with deferred():
                 writer.start(mission)

@@ -856,9 +856,10 @@ class _Builder:
             raise self.error(f"specification.{given[1]}",
                              f"give one of `cosafe` (with an optional `safe`), `formula` and "
                              f"`cosafe_hoa`, not {' and '.join(f'`{g}`' for g in given)}")
-        automaton = None
+        automaton, hoa_path = None, None
         if spec.get("cosafe_hoa") is not None:
             automaton, cosafe, cosafe_text = self._cosafe_hoa(spec["cosafe_hoa"], predicates)
+            hoa_path = str(self._hoa_file(spec["cosafe_hoa"]))
             safe_text = spec["safe"]
             safe = None
             if safe_text is not None:
@@ -936,7 +937,14 @@ class _Builder:
             constraints.append(f)
         return Specification(cosafe=cosafe, safe=safe, cosafe_text=cosafe_text, safe_text=safe_text,
                              exclusive=exclusive, constraints=tuple(constraints),
-                             cosafe_automaton=automaton)
+                             cosafe_automaton=automaton, cosafe_hoa_path=hoa_path)
+
+    def _hoa_file(self, name: str):
+        """The path of ``specification.cosafe_hoa`` (relative to the mission file's folder)."""
+        from pathlib import Path
+
+        base = Path(self.doc.path).parent if self.doc.path else Path.cwd()
+        return Path(name) if Path(name).is_absolute() else base / name
 
     def _cosafe_hoa(self, name: str, predicates: dict):
         """(automaton, stand-in formula over its atoms, text) of ``specification.cosafe_hoa``."""
@@ -947,8 +955,7 @@ class _Builder:
         from ..logic.syntax import Atom, Not, TRUE, and_, or_
 
         key = "specification.cosafe_hoa"
-        base = Path(self.doc.path).parent if self.doc.path else Path.cwd()
-        path = Path(name) if Path(name).is_absolute() else base / name
+        path = self._hoa_file(name)
         try:
             text = read_text_file(path, max_bytes=HOA_MAX_BYTES, what="HOA file")
         except MissionError as exc:

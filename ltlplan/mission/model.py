@@ -49,6 +49,8 @@ class Specification:
     #: the co-safe part as an automaton (``specification.cosafe_hoa``); ``cosafe`` is then a
     #: tautology over its atoms, for the analyses of the letters
     cosafe_automaton: Any = field(default=None, compare=False)
+    #: the file ``specification.cosafe_hoa`` names (an input of the run: never overwritten)
+    cosafe_hoa_path: str | None = field(default=None, compare=False)
 
     def __repr__(self) -> str:
         return f"Specification(cosafe={self.cosafe_text!r}, safe={self.safe_text!r})"
@@ -189,6 +191,12 @@ class Mission:
         object.__setattr__(self, "initial_state", x0)
         for name in ("trajectories", "regions", "predicates", "locations"):
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
+
+    @property
+    def input_files(self) -> tuple[str, ...]:
+        """The files this mission was read from (the mission file, a ``cosafe_hoa`` file): a run
+        never writes over them."""
+        return tuple(p for p in (self.path, self.specification.cosafe_hoa_path) if p is not None)
 
     def __repr__(self) -> str:
         spec = self.specification

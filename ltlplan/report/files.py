@@ -9,11 +9,13 @@ that says ``complete: true`` describes exactly the files next to it.
 One run per folder: while a run writes a folder it holds the lock file ``.ltlplan.lock``
 (the process id, host, mission and start time); a second run into the same folder is refused
 (exit 2) with the other run named.  A lock whose process is gone (a run killed with SIGKILL) is
-taken over.  When a run starts, the files an earlier run left there (those listed in its
-``report.json``, and ltlplan's own output names) are removed, so the folder holds only the
-current run's files; ``report.json`` lists them with sizes and SHA-256 in ``manifest``.  An
-output path that is one of the run's inputs (the mission file) is refused before anything
-is written.
+taken over.  When a run starts, the files an earlier run left there (those its
+``report.json`` lists: :func:`earlier_run_files`) are removed, so the folder holds only the
+current run's files; ``report.json`` lists them with sizes and SHA-256 in ``manifest``.
+Nothing else is ever removed or overwritten: a folder that holds a file under one of ltlplan's
+output names that no earlier run wrote (the user's own ``trace.csv``) is refused (exit 2), and
+so is an output path that is one of the run's inputs (the mission file, a ``cosafe_hoa`` file),
+before anything is written.
 
 Examples
 --------
@@ -38,7 +40,8 @@ from ..errors import LtlplanError
 
 __all__ = ["OutputWriter", "write_outputs", "write_plan_outputs", "atomic_write_text",
            "atomic_write_bytes", "to_jsonable", "default_out_dir", "OutputFolderError",
-           "refuse_inputs_as_outputs", "FolderLock", "LOCK_NAME", "OUTPUT_NAMES", "formula_text"]
+           "refuse_inputs_as_outputs", "FolderLock", "LOCK_NAME", "OUTPUT_NAMES", "formula_text",
+           "earlier_run_files"]
 
 #: the lock file of a folder being written
 LOCK_NAME = ".ltlplan.lock"
@@ -224,6 +227,58 @@ def write_plan_outputs(plan, out_dir: str | os.PathLike, *, inputs=()) -> dict[s
         w.release()
 
 
+def _plain_name(name: Any) -> str | None:
+    """``name`` if it is a plain file name (no folder part, not ``.``/``..``), else None."""
+    if not isinstance(name, str) or not name or name in (".", "..") or "/" in name or "\\" in name \
+            or "\0" in name:
+        return None
+    return name
+
+
+def earlier_run_files(out: str | os.PathLike) -> set[str]:
+    """The files of ``out`` that an earlier run of ltlplan wrote, as its ``report.json`` lists them.
+
+    A ``report.json`` is ltlplan's when it is a JSON object with ``complete``, ``verdict`` and
+    ``mission``.  Its ``manifest`` (and ``files``) name what that run wrote; a report that
+    still says ``running`` (a run killed before its end) owns ltlplan's output names
+    (:data:`OUTPUT_NAMES`), the only files it can have written.  ``report.json`` itself is
+    included.  Without such a report the set is empty: nothing in the folder is ltlplan's.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> (d / "trace.csv").write_text("mine")
+    4
+    >>> sorted(earlier_run_files(d))
+    []
+    >>> _ = (d / "report.json").write_text(json.dumps({"complete": True, "verdict": "SATISFIED",
+    ...     "mission": {}, "manifest": [{"name": "trace.csv"}], "files": {"report.json": ""}}))
+    >>> sorted(earlier_run_files(d))
+    ['report.json', 'trace.csv']
+    """
+    try:
+        prev = json.loads((Path(out) / "report.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return set()
+    if not isinstance(prev, dict) or not {"complete", "verdict", "mission"} <= prev.keys():
+        return set()
+    names = {"report.json"}
+    if prev.get("reason") == "running":
+        names.update(OUTPUT_NAMES)
+    for key in ("files", "manifest"):
+        entries = prev.get(key) or ()
+        if isinstance(entries, dict):
+            entries = list(entries)
+        if not isinstance(entries, list):
+            continue
+        for e in entries:
+            name = _plain_name(e.get("name") if isinstance(e, dict) else e)
+            if name is not None:
+                names.add(name)
+    return names
+
+
 class OutputWriter:
     """Writes the outputs of one run into ``out_dir``.
 
@@ -266,7 +321,11 @@ class OutputWriter:
                                 mission=str(self.inputs[0]) if self.inputs else None)
         self._lock.acquire()
         self._locked = True
-        self._clean()
+        try:
+            self._clean()
+        except BaseException:
+            self.release()
+            raise
 
     def release(self) -> None:
         """Give the folder's lock back (idempotent)."""
@@ -275,21 +334,29 @@ class OutputWriter:
             self._lock.release()
 
     def _clean(self) -> None:
-        """Remove what an earlier run left (its manifest, ltlplan's output names, temp files)."""
-        names = set(OUTPUT_NAMES)
-        old = self.out / "report.json"
-        try:
-            prev = json.loads(old.read_text(encoding="utf-8"))
-            for key in ("files", "manifest"):
-                entries = prev.get(key) or {}
-                names.update(e["name"] if isinstance(e, dict) else e for e in
-                             (entries if isinstance(entries, list) else entries.keys()))
-        except (OSError, ValueError, TypeError, KeyError, AttributeError):
-            pass
-        for name in names:
-            p = self.out / str(name)
-            if p.parent != self.out or p.name in (LOCK_NAME,) or any(_same_file(p, i) for i in self.inputs):
-                continue  # only plain names in this folder, never an input
+        """Remove what an earlier run left: only the files its ``report.json`` lists (and temp files).
+
+        Raises
+        ------
+        OutputFolderError
+            The folder holds a file under one of ltlplan's output names that no earlier run of
+            ltlplan wrote (a ``report.json`` that is not ltlplan's, a ``trace.csv`` of the
+            user's, ...): it would be overwritten.  Nothing has been removed then.
+        """
+        ours = earlier_run_files(self.out)
+        present = {p.name for p in self.out.iterdir() if p.is_file() or p.is_symlink()}
+        strangers = sorted((present & set(OUTPUT_NAMES)) - ours)
+        if strangers:
+            raise OutputFolderError(
+                f"the output folder {self.out} holds {', '.join(strangers)}, which no earlier run of "
+                f"ltlplan wrote (no report.json of ltlplan lists "
+                f"{'it' if len(strangers) == 1 else 'them'}): the run would overwrite "
+                f"{'it' if len(strangers) == 1 else 'them'}; choose another --out, or move "
+                f"{'it' if len(strangers) == 1 else 'them'} away")
+        for name in ours:
+            p = self.out / name
+            if p.name == LOCK_NAME or any(_same_file(p, i) for i in self.inputs):
+                continue  # never the lock, never an input
             try:
                 if p.is_file() or p.is_symlink():
                     p.unlink()

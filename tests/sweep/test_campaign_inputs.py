@@ -236,3 +236,13 @@ def test_resume_names_the_line_of_the_first_bad_row(trust, tmp_path):
     with pytest.raises(MissionError) as exc:
         validate_rows(csv_path, camp)
     assert exc.value.line == 4 and exc.value.path == str(csv_path)
+
+
+def test_a_sweep_into_a_folder_with_the_users_runs_csv_is_refused(trust, tmp_path, capsys):
+    camp, _ = trust
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "runs.csv").write_text("my table\n")
+    err = _refused(capsys, ["sweep", str(camp.path), "--out", str(out), "-q"])
+    assert "holds runs.csv, which no sweep of ltlplan wrote" in err
+    assert (out / "runs.csv").read_text() == "my table\n"

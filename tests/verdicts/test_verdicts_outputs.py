@@ -170,3 +170,62 @@ def test_report_exit_code_agrees_on_errors(tmp_path, monkeypatch, capsys):
     assert code == 3 == rep["exit_code"] and rep["reason"] == "internal-error"
     assert not (out / LOCK_NAME).exists()
     assert "Traceback" not in capsys.readouterr().err
+
+
+# ------------------------------------------------------- never overwrite what ltlplan did not write
+def test_a_folder_with_the_users_own_outputs_is_refused_and_left_alone(tmp_path, capsys):
+    # main: --out into a folder that never held a run deleted the user's trace.csv and map.png
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "trace.csv").write_text("my measurements\n")
+    (out / "map.png").write_bytes(b"my map")
+    (out / "notes.txt").write_text("mine too")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert main(["run", str(_leaving(tmp_path)), "--out", str(out), "--quiet", "--no-plots"]) == 2
+    err = capsys.readouterr().err
+    assert "holds map.png, trace.csv, which no earlier run of ltlplan wrote" in err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # nothing written, nothing removed
+    # --plan-only too
+    assert main(["run", str(_leaving(tmp_path)), "--out", str(out), "--plan-only", "--quiet"]) == 2
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_a_report_json_that_is_not_ltlplans_is_not_taken_for_an_earlier_run(tmp_path, capsys):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "report.json").write_text(json.dumps({"files": ["paper.tex"], "manifest": [{"name": "data.csv"}]}))
+    (out / "paper.tex").write_text("\\documentclass{article}")
+    assert main(["run", str(_leaving(tmp_path)), "--out", str(out), "--quiet", "--no-plots"]) == 2
+    assert "holds report.json, which no earlier run of ltlplan wrote" in capsys.readouterr().err
+    assert (out / "paper.tex").exists()
+
+
+def test_a_cosafe_hoa_input_inside_the_output_folder_is_never_overwritten(tmp_path, capsys):
+    # main: a mission whose cosafe_hoa is the automaton.hoa an earlier run wrote into --out had
+    # it overwritten by the run's own automaton.hoa
+    out = tmp_path / "out"
+    first = write_mission(tmp_path, LEAVING.format(cosafe="true | x", hold=1.0), "first.yaml")
+    run_cli(first, out)
+    hoa = out / "automaton.hoa"
+    text = hoa.read_text()
+    assert "HOA: v1" in text
+    second = write_mission(tmp_path, LEAVING.format(cosafe="true", hold=1.0).replace(
+        'cosafe: "true"', f"cosafe_hoa: {hoa}"), "second.yaml")
+    assert main(["check", str(second)]) == 0  # the mission itself is fine
+    for extra in ([], ["--plan-only"]):
+        assert main(["run", str(second), "--out", str(out), "--quiet", "--no-plots", *extra]) == 2
+        assert "is the input" in capsys.readouterr().err
+        assert hoa.read_text() == text
+
+
+def test_a_killed_runs_folder_is_taken_over(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    # what a run killed with SIGKILL leaves: the "running" report and some outputs
+    (out / "report.json").write_text(json.dumps({"complete": False, "reason": "running", "satisfied": False,
+                                                 "verdict": "RUNNING", "mission": {"name": "x"}}))
+    (out / "trace.csv").write_text("half")
+    (out / "notes.txt").write_text("mine")
+    code, rep = run_cli(_leaving(tmp_path), out)
+    assert code == 1 and rep["complete"] is True
+    assert (out / "trace.csv").read_text() != "half" and (out / "notes.txt").read_text() == "mine"
