@@ -238,3 +238,16 @@ def test_a_command_on_a_page_prints_what_the_page_shows(page, command, output):
                           capture_output=True, text=True, timeout=120, env=env)
     printed = [line.rstrip() for line in (proc.stdout + proc.stderr).splitlines()]
     assert printed == [line.rstrip() for line in output.splitlines()], f"docs/{page}: `{command}` prints otherwise"
+
+
+@pytest.mark.parametrize("command", ["parse", "translate", "schema", "check", "plan", "run", "sweep"])
+def test_the_cli_page_documents_every_option(command):
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
+    proc = subprocess.run([sys.executable, "-m", "ltlplan", command, "--help"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=60, env=env)
+    assert proc.returncode == 0, proc.stderr
+    options = set(re.findall(r"^\s+(?:-\w, )?(--[\w-]+)", proc.stdout, re.M)) - {"--help"}
+    assert options, proc.stdout
+    pages = (DOCS / "cli.md").read_text(encoding="utf-8") + (DOCS / "campaigns.md").read_text(encoding="utf-8")
+    assert not {o for o in options if not re.search(rf"(?<![\w-]){o}(?![\w-])", pages)}, \
+        f"options of `ltlplan {command}` that docs/cli.md does not document"
