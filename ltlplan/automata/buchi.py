@@ -32,7 +32,7 @@ enumerated):
    guarded edges to equivalent states with the same marks) are merged; states that
    simulate each other (direct simulation, marks included) are merged, and the letters of
    an edge that an edge to a simulating target with at least its marks also reads are
-   removed from it (automata up to 300 states).
+   removed from it (when states x edges <= 100,000).
 6. State-based Büchi (``state_based=True``, the default, what ``ltl2tgba -B`` gives):
    the generalized automaton is degeneralized per strongly connected component (a counter
    over the sets that matter in the component; a component is entered at its accepting
@@ -1120,15 +1120,22 @@ def _degeneralize(n: int, edges: list[list[_Edge]], num_sets: int):
     return len(states), out, 0
 
 
-#: direct simulation is computed on automata up to this many states (quadratic in them)
-_SIMULATION_LIMIT = 300
+#: direct simulation is computed when states x edges is at most this (its cost grows with
+#: the pairs of states times their edges)
+_SIMULATION_BUDGET = 100_000
 
 
 def _direct_simulation(b: BDD, n: int, edges: list[list[_Edge]]) -> list[set[int]]:
     """``sim[q]``: the states ``r`` that directly simulate ``q`` (every edge
     ``q -a,m-> q'`` is matched by an edge ``r -a,m'-> r'`` with ``m <= m'`` and ``r'``
     simulating ``q'``); the greatest such relation, by refinement."""
-    sim = [set(range(n)) for _ in range(n)]
+    enabled = [0] * n
+    for q in range(n):
+        for _, g, _ in edges[q]:
+            enabled[q] = b.or_(enabled[q], g)
+    # r can simulate q only if r reads every letter q reads
+    sim = [{r for r in range(n) if b.and_(enabled[q], b.not_(enabled[r])) == 0}
+           for q in range(n)]
     changed = True
     while changed:
         changed = False
@@ -1155,7 +1162,7 @@ def _reduce_by_simulation(b: BDD, n: int, edges: list[list[_Edge]]):
     """Merge the states that simulate each other (direct simulation), then remove the
     letters of an edge that an edge to a state simulating its target, with at least its
     marks, also reads ("little brothers").  Both preserve the language."""
-    if n > _SIMULATION_LIMIT or n < 2:
+    if n < 2 or n * sum(map(len, edges)) > _SIMULATION_BUDGET:
         return n, edges
     sim = _direct_simulation(b, n, edges)
     cls = list(range(n))

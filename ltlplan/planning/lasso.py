@@ -44,7 +44,12 @@ Examples
 
 The anchor is an accepting product state: for a recurrence the automaton is accepting
 once every target has been seen, so the prefix above already visits both stations (cost
-9) before the cycle (cost 8) starts.
+9) before the cycle (cost 8) starts.  ``rotate=True`` enters the same cycle where the start
+reaches it most cheaply:
+
+>>> r = cheapest_lasso(translate_buchi("G F west & G F east"), g, "home", rotate=True)
+>>> r.prefix, r.cycle, r.cost
+(('home', 'west', 'east'), ('east', 'west', 'east'), 13.0)
 """
 
 from __future__ import annotations
@@ -68,7 +73,8 @@ class Lasso:
     ----------
     prefix : tuple
         Graph nodes from the start to the anchor ``prefix[-1]`` (just the start when the
-        cycle begins there).
+        cycle begins there).  The anchor's product state is accepting (its first cycle
+        edge is), unless the lasso was rotated.
     cycle : tuple
         Graph nodes from the anchor back to it (``cycle[0] == cycle[-1] == prefix[-1]``, at
         least two entries).
@@ -127,7 +133,8 @@ def _letter_function(graph, letter) -> Callable[[Any], frozenset]:
 
 def cheapest_lasso(automaton, graph, start: Hashable, *, alpha: float = 1.0,
                    weight: str = "weight",
-                   letter: str | Callable[[Any], Iterable[str]] = "letter") -> Lasso:
+                   letter: str | Callable[[Any], Iterable[str]] = "letter",
+                   rotate: bool = False) -> Lasso:
     """The cheapest accepting lasso of ``automaton`` on ``graph`` from ``start``.
 
     Parameters
@@ -144,6 +151,12 @@ def cheapest_lasso(automaton, graph, start: Hashable, *, alpha: float = 1.0,
         Edge attribute of the costs (finite, >= 0; 1 when absent).
     letter : str or callable
         Node attribute holding the node's letter, or a function ``node -> atoms``.
+    rotate : bool
+        After the search, enter the cycle found at the product state of it that the start
+        reaches most cheaply (the same cycle, so still accepting, started elsewhere; the
+        prefix never costs more).  The anchor is then no longer an accepting state, so the
+        cost is no longer P_MAS_TG's objective: for a patrol, the prefix does not have to
+        visit every station once before the cycle begins.
 
     Returns
     -------
@@ -263,8 +276,13 @@ def cheapest_lasso(automaton, graph, start: Hashable, *, alpha: float = 1.0,
         raise NoAcceptingPathError(f"no accepting lasso from {start!r}: no reachable product "
                                    f"state lies on a cycle through an accepting edge")
     s, d, c, pred = found
-    prefix = _path(pred0, s)
     cycle = [s] + _path(pred, s, stop=("first", s))
+    if rotate:  # enter the cycle where the start reaches it most cheaply (first such place)
+        i = min(range(len(cycle) - 1), key=lambda k: (dist0[cycle[k]], k))
+        if dist0[cycle[i]] < d:
+            cycle = cycle[i:] + cycle[1:i + 1]
+            s, d = cycle[0], dist0[cycle[0]]
+    prefix = _path(pred0, s)
     return Lasso(prefix=tuple(v for v, _ in prefix), cycle=tuple(v for v, _ in cycle),
                  prefix_states=tuple(q for _, q in prefix), cycle_states=tuple(q for _, q in cycle),
                  prefix_cost=d, cycle_cost=c, alpha=alpha)

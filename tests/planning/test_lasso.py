@@ -110,6 +110,39 @@ def test_against_brute_force(text, spec, alpha, state_based):
     _check_lasso(lasso, automaton, g, 0, f)
 
 
+@settings(max_examples=150, deadline=None, derandomize=True,
+          suppress_health_check=list(HealthCheck))
+@given(st.sampled_from(PATTERNS), graphs, st.sampled_from([0.5, 1.0, 3.0]))
+def test_rotate_never_costs_more(text, spec, alpha):
+    f = parse(text)
+    automaton = translate_buchi(f)
+    g = _graph(spec)
+    try:
+        plain = cheapest_lasso(automaton, g, 0, alpha=alpha)
+    except NoAcceptingPathError:
+        return
+    rotated = cheapest_lasso(automaton, g, 0, alpha=alpha, rotate=True)
+    assert rotated.cycle_cost == pytest.approx(plain.cycle_cost)
+    assert rotated.prefix_cost <= plain.prefix_cost
+    assert sorted(map(repr, rotated.cycle[:-1])) == sorted(map(repr, plain.cycle[:-1]))
+    # a walk of the graph and a run of the automaton whose cycle takes the accepting edge
+    assert rotated.prefix[0] == 0 and rotated.prefix[-1] == rotated.cycle[0] == rotated.cycle[-1]
+    nodes = rotated.prefix[:-1] + rotated.cycle
+    states = rotated.prefix_states[:-1] + rotated.cycle_states
+    assert all(g.has_edge(a, b) for a, b in zip(nodes, nodes[1:]))
+    assert sum(g.edges[a, b]["weight"] for a, b in zip(rotated.prefix, rotated.prefix[1:])) \
+        == pytest.approx(rotated.prefix_cost)
+    accepting = False
+    for i in range(len(nodes) - 1):
+        moves = automaton.successors(states[i], g.nodes[nodes[i]]["letter"])
+        assert states[i + 1] in [t for t, _ in moves]
+        if i >= len(rotated.prefix) - 1:
+            accepting |= any(0 in m for t, m in moves if t == states[i + 1])
+    assert accepting
+    u, v = rotated.word(g)
+    assert holds_lasso(f, u, v)
+
+
 def _stations() -> nx.DiGraph:
     """A corridor west - mid - east with a charger off mid; the robot starts at the charger."""
     g = nx.DiGraph()
@@ -195,3 +228,7 @@ def test_larger_grid_is_fast():
     assert time.process_time() - t < 10
     assert {(0, 0), (14, 0), (14, 14), (0, 14), (7, 7)} <= set(lasso.cycle)
     assert lasso.cycle_cost >= 56  # the perimeter, at least
+    # the anchor is accepting: the prefix goes round once; rotated, it only joins the cycle
+    rotated = cheapest_lasso(translate_buchi(f), g, (3, 3), rotate=True)
+    assert rotated.cycle_cost == lasso.cycle_cost and lasso.prefix_cost >= 56
+    assert rotated.prefix_cost <= 8  # (3, 3) is 8 steps from the cycle's corner (0, 0) at most
