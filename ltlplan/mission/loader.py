@@ -76,7 +76,9 @@ def load_mission(path: str | os.PathLike, *, overrides: Overrides | None = None,
         Settings replaced before validation (``--set``): dotted key paths of the file such as
         ``simulation.stage_time`` or ``controller.params.exploration.seed`` and their values
         (see :mod:`ltlplan.mission.overrides`).  They go through the same checks as the file;
-        an error names the override.
+        an error names the override.  A mapping may nest (``{"simulation": {"stage_time": 5}}``
+        sets one field); in a sequence of pairs (as ``--set`` gives them) a mapping value
+        replaces the whole value at its key, as the same text in the file would.
     seed : int, optional
         Replaces ``simulation.seed`` (``--seed``), and a ``seed`` controller parameter if the
         file sets one.
@@ -166,8 +168,11 @@ def with_overrides(doc: Document, overrides: Overrides | None, *, seed: int | No
         return doc, []
     shown = [str(k) for k, _ in items]  # as the user wrote them, for messages
     items = O.state_keys(items, doc.data, lambda: _state_names_of(doc.data))
+    # a mapping of overrides (the library's form) may nest: {"simulation": {"stage_time": 5}}
+    # sets the keys it contains; pairs (as --set gives them) set a mapping value whole
     data, notes = O.apply_to_data(doc.data, items, origin=org or "--set",
-                                  controller_params=_controller_parameters)
+                                  controller_params=_controller_parameters,
+                                  nested=isinstance(overrides, Mapping))
     new = Document(data=data, locations=dict(doc.locations), key_locations=dict(doc.key_locations),
                    nodes=dict(doc.nodes), text=doc.text, path=doc.path)
     new.overridden = dict(doc.overridden)

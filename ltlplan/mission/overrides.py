@@ -167,7 +167,7 @@ def _normalise(parts: list[str | int]) -> list[str | int]:
 def apply_to_data(data: Mapping[str, Any], overrides: Mapping[str, Any] | Iterable[tuple[str, Any]],
                   *, origin: str | Mapping[str, str] = "--set",
                   controller_params: Callable[[str], Iterable[str] | None] | None = None,
-                  ) -> tuple[dict, list[str]]:
+                  nested: bool = True) -> tuple[dict, list[str]]:
     """A deep copy of the mission's plain ``data`` with the overrides set.
 
     Parameters
@@ -181,6 +181,11 @@ def apply_to_data(data: Mapping[str, Any], overrides: Mapping[str, Any] | Iterab
         Missing mappings on the way are created; list entries must exist.
     origin : str or mapping key -> str
         How each override was given, for messages.
+    nested : bool
+        True (the default): a mapping value at a key that does not take a mapping is read as
+        the keys it contains (``{"simulation": {"stage_time": 5}}`` sets one field).  False (the
+        command line's ``--set KEY={...}``): every value replaces the whole value at its key, as
+        the same text in the file would.
     controller_params : callable, optional
         ``name -> accepted parameter names`` (None: unknown controller).  When
         ``controller.name`` is overridden, the file's parameters that the new controller does
@@ -219,7 +224,7 @@ def apply_to_data(data: Mapping[str, Any], overrides: Mapping[str, Any] | Iterab
 
     flat: list[tuple[str, Any]] = []
     for key, value in items:
-        if isinstance(value, Mapping) and not _takes_mapping(split_key(str(key), origin=origin_of(key))):
+        if nested and isinstance(value, Mapping) and not _takes_mapping(split_key(str(key), origin=origin_of(key))):
             flat.extend(_flatten(value, str(key)))
         else:
             flat.append((str(key), value))

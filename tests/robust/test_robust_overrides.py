@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 import pytest
 
 from ltlplan.errors import MissionError
@@ -138,3 +140,20 @@ def test_plan_takes_set(capsys):
     assert code == 2 and "--set simulation.horizon: must be > 0" in err
     code, out, err = cli(capsys, "plan", QUICK, "--set", "predicates.p2.epsilon=0.1")
     assert code == 0, err
+
+
+def test_set_with_a_mapping_replaces_the_whole_value(tmp_path, capsys):
+    # main: `--set simulation={stage_time: 7}` merged into the file's simulation section (its
+    # hold_time and the rest stayed) although the docs say a mapping replaces a whole value
+    from ltlplan.cli.options import load_with_overrides
+    from ltlplan.mission.model import SimulationSpec
+
+    filed = load_mission(PAPER)
+    assert filed.simulation.total_time != SimulationSpec().total_time  # the file sets its own
+    args = argparse.Namespace(mission=str(PAPER), overrides=["simulation={stage_time: 7}"], seed=None)
+    m = load_with_overrides(args)
+    assert m.simulation.stage_time == 7
+    assert m.simulation.total_time == SimulationSpec().total_time  # the file's value is gone
+    # the library's nested mapping still sets only the keys it names
+    m2 = load_mission(PAPER, overrides={"simulation": {"stage_time": 7}})
+    assert m2.simulation.stage_time == 7 and m2.simulation.total_time == filed.simulation.total_time
