@@ -251,3 +251,26 @@ def test_the_cli_page_documents_every_option(command):
     pages = (DOCS / "cli.md").read_text(encoding="utf-8") + (DOCS / "campaigns.md").read_text(encoding="utf-8")
     assert not {o for o in options if not re.search(rf"(?<![\w-]){o}(?![\w-])", pages)}, \
         f"options of `ltlplan {command}` that docs/cli.md does not document"
+
+
+def _schema_keys(node) -> set[str]:
+    keys: set[str] = set()
+    if isinstance(node, dict):
+        keys |= set(node.get("properties", {}))
+        for value in node.values():
+            keys |= _schema_keys(value)
+    elif isinstance(node, list):
+        for value in node:
+            keys |= _schema_keys(value)
+    return keys
+
+
+@pytest.mark.parametrize("schema, page", [("mission", "missions.md"), ("campaign", "campaigns.md")])
+def test_the_reference_documents_every_key_of_the_schema(schema, page):
+    from ltlplan.campaign import campaign_json_schema
+    from ltlplan.mission import json_schema
+
+    keys = _schema_keys(json_schema() if schema == "mission" else campaign_json_schema())
+    assert len(keys) > 5
+    text = (DOCS / page).read_text(encoding="utf-8")
+    assert not {k for k in keys if f"`{k}`" not in text}, f"keys of the {schema} schema that docs/{page} does not document"
