@@ -274,3 +274,13 @@ def test_the_reference_documents_every_key_of_the_schema(schema, page):
     assert len(keys) > 5
     text = (DOCS / page).read_text(encoding="utf-8")
     assert not {k for k in keys if f"`{k}`" not in text}, f"keys of the {schema} schema that docs/{page} does not document"
+
+
+def test_the_campaign_example_is_a_valid_campaign():
+    from ltlplan.campaign import load_campaign_text
+
+    page = (DOCS / "campaigns.md").read_text(encoding="utf-8")
+    block = next(b for b in re.findall(r"^```yaml\n(.*?)^```", page, re.M | re.S) if b.startswith("mission:"))
+    campaign = load_campaign_text(block, base=str(ROOT / "missions" / "campaigns"))
+    assert campaign.n_runs == 20 * 20 * 4          # the grid's product times the samples
+    assert set(campaign.keys) >= {"initial_state.x1", "initial_state.x2"}
