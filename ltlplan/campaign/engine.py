@@ -32,6 +32,8 @@ import itertools
 import json
 import math
 import os
+import socket
+import struct
 import time
 import uuid
 from dataclasses import dataclass
@@ -283,6 +285,7 @@ def _sweep(campaign: Campaign, client, out_dir: Path, workers, scheduler, resume
             if client is None and scheduler is not None:
                 from distributed import Client
 
+                probe_scheduler(scheduler)
                 try:
                     client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT:g}s")
                 except (OSError, TimeoutError, asyncio.TimeoutError, ValueError, TypeError) as exc:
@@ -342,6 +345,56 @@ def _close(own: Sequence[Any]) -> None:
                 thing.close()
             except Exception:  # noqa: BLE001 - shutting down; nothing left to save
                 pass
+
+
+#: largest first message a Dask scheduler sends (its handshake is well under a kilobyte)
+_HANDSHAKE_LIMIT = 1 << 20
+
+
+def probe_scheduler(address: str, timeout: float | None = None) -> None:
+    """Check that ``tcp://HOST:PORT`` answers like a Dask scheduler, before a client connects.
+
+    A Dask server speaks first: on a new connection it sends its handshake, a message that
+    starts with its length (8 bytes, little-endian).  Something else at the address (a web
+    server, which waits for a request; an SSH server, whose banner read as a length is
+    enormous) made the client wait for ever or read a length of petabytes ("out of memory").
+    Addresses that are not plain ``tcp://`` (``tls://``, ``inproc://``, ...) are left to Dask.
+
+    Raises
+    ------
+    MissionError
+        Nothing listens there, or what listens is not a Dask scheduler (exit 2).
+    """
+    if not address.startswith("tcp://"):
+        return
+    timeout = CONNECT_TIMEOUT if timeout is None else timeout
+    hint = ("start one with `dask scheduler` and `dask worker ADDRESS` and pass the address "
+            "it prints (tcp://HOST:8786 by default), or leave out --scheduler to use this machine")
+    host, _, port = address[len("tcp://"):].rpartition(":")
+    host = host.strip("[]")
+    try:
+        port_no = int(port)
+    except ValueError:
+        raise MissionError(f"--scheduler {address}: no port (write tcp://HOST:PORT)", hint=hint) from None
+    try:
+        with socket.create_connection((host or "127.0.0.1", port_no), timeout=timeout) as sock:
+            sock.settimeout(timeout)
+            head = b""
+            while len(head) < 8:
+                chunk = sock.recv(8 - len(head))
+                if not chunk:
+                    break
+                head += chunk
+    except socket.timeout:
+        raise MissionError(f"--scheduler {address}: what listens there is not a Dask scheduler "
+                           f"(it sent nothing within {timeout:g} s; a Dask scheduler greets first)",
+                           hint=hint) from None
+    except OSError as exc:
+        raise MissionError(f"cannot connect to the Dask scheduler at {address}: {exc.strerror or exc}",
+                           hint=hint) from None
+    if len(head) < 8 or not 0 < struct.unpack("<Q", head)[0] <= _HANDSHAKE_LIMIT:
+        raise MissionError(f"--scheduler {address}: what listens there is not a Dask scheduler "
+                           f"(its first bytes {head[:8]!r} are no Dask handshake)", hint=hint)
 
 
 def _refuse_strangers(out_dir: Path) -> None:

@@ -246,3 +246,39 @@ def test_a_sweep_into_a_folder_with_the_users_runs_csv_is_refused(trust, tmp_pat
     err = _refused(capsys, ["sweep", str(camp.path), "--out", str(out), "-q"])
     assert "holds runs.csv, which no sweep of ltlplan wrote" in err
     assert (out / "runs.csv").read_text() == "my table\n"
+
+
+@pytest.mark.parametrize("greeting, words", [
+    (None, "it sent nothing within 1 s"),  # a web server waits for a request
+    (b"SSH-2.0-OpenSSH_9.2\r\n", "are no Dask handshake"),  # read as a length: petabytes
+])
+def test_a_scheduler_address_that_is_not_dask_is_refused_not_a_hang(greeting, words):
+    import socket
+    import threading
+
+    from ltlplan.campaign.engine import probe_scheduler
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(1)
+    port = srv.getsockname()[1]
+    stop = threading.Event()
+
+    def serve() -> None:
+        conn, _ = srv.accept()
+        if greeting is not None:
+            conn.sendall(greeting)
+        stop.wait(5)
+        conn.close()
+
+    th = threading.Thread(target=serve, daemon=True)
+    th.start()
+    t0 = time.monotonic()
+    try:
+        with pytest.raises(MissionError, match=re.escape(words)):
+            probe_scheduler(f"tcp://127.0.0.1:{port}", timeout=1.0)
+    finally:
+        stop.set()
+        th.join(5)
+        srv.close()
+    assert time.monotonic() - t0 < 10
