@@ -44,6 +44,7 @@ import json.encoder
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Iterator, Sequence
 
+from ..errors import InvalidArgumentError
 from ..logic.syntax import FALSE, TRUE, Atom, Formula, Not, and_, or_
 from ._minimize import canonical_diagram, intern_node
 from .bdd import BDD
@@ -141,8 +142,6 @@ class Automaton:
 
     def _check_state(self, q: int) -> None:
         if not (isinstance(q, int) and 0 <= q < self.num_states):
-            from ..errors import InvalidArgumentError
-
             raise InvalidArgumentError(f"no state {q!r}: states are 0..{self.num_states - 1}")
 
     def step(self, state: int, letter: Letter) -> int:
@@ -767,11 +766,18 @@ class Automaton:
     def from_json(cls, text: str) -> "Automaton":
         """Read an automaton written by :meth:`to_json`.
 
-        The formula is parsed back with :func:`ltlplan.logic.parser.parse`.
+        The formula is parsed back with :func:`ltlplan.logic.parser.parse`.  The document is
+        checked first: its format and version, ``initial`` 0 (every automaton of ltlplan
+        starts in state 0), ``num_states`` states numbered 0, 1, ..., edges to existing
+        states, literals over ``atoms``, ``prefixes`` good or bad.
+
+        Raises
+        ------
+        InvalidArgumentError
+            The text is not such a document (not JSON, a missing or wrong field); the
+            message names the field.
         """
-        data = json.loads(text)
-        if not isinstance(data, dict) or data.get("format") != "ltlplan-automaton":
-            raise ValueError("not an ltlplan automaton JSON document")
+        data = _checked_json(text)
         from ..logic.parser import parse
 
         order = tuple(data.get("order") or data["atoms"])
@@ -911,6 +917,62 @@ class Automaton:
 
     def __hash__(self) -> int:
         return hash((self.atoms, self.num_states, self.accepting, self.prefixes))
+
+
+#: most states :meth:`Automaton.from_json` reads
+MAX_JSON_STATES = 1_000_000
+
+
+def _checked_json(text: Any) -> dict:
+    """The document of :meth:`Automaton.from_json`, checked field by field (see there)."""
+    def bad(what: str) -> InvalidArgumentError:
+        return InvalidArgumentError(f"not an ltlplan automaton JSON document: {what}")
+
+    if not isinstance(text, (str, bytes, bytearray)):
+        raise bad(f"expected JSON text, got {type(text).__name__}")
+    try:
+        data = json.loads(text)
+    except ValueError as exc:  # JSONDecodeError, or bytes that are not UTF-8
+        where = f" (line {exc.lineno}, column {exc.colno})" if isinstance(exc, json.JSONDecodeError) else ""
+        raise bad(f"not JSON{where}: {getattr(exc, 'msg', exc)}") from None
+    if not isinstance(data, dict) or data.get("format") != "ltlplan-automaton":
+        raise bad('no "format": "ltlplan-automaton"')
+    if data.get("version", 1) != 1:
+        raise bad(f"version {data.get('version')!r} (this ltlplan reads version 1)")
+    if data.get("prefixes") not in ("good", "bad"):
+        raise bad(f'"prefixes" is {data.get("prefixes")!r}, not "good" or "bad"')
+    atoms = data.get("atoms")
+    if not isinstance(atoms, list) or not all(isinstance(a, str) and a for a in atoms) \
+            or len(set(atoms)) != len(atoms):
+        raise bad('"atoms" is not a list of distinct names')
+    order = data.get("order") or atoms
+    if not isinstance(order, list) or sorted(order) != sorted(atoms):
+        raise bad('"order" is not an order of "atoms"')
+    n = data.get("num_states")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_JSON_STATES:
+        raise bad(f'"num_states" is {n!r}, not a whole number from 1 to {MAX_JSON_STATES}')
+    if data.get("initial", 0) != 0 or isinstance(data.get("initial", 0), bool):
+        raise bad(f'"initial" is {data.get("initial")!r}; an ltlplan automaton starts in state 0')
+    states = data.get("states")
+    if not isinstance(states, list) or len(states) != n:
+        raise bad(f'"states" is not a list of the {n} states')
+    known = set(atoms)
+    for i, st in enumerate(states):
+        if not isinstance(st, dict) or st.get("id") != i or not isinstance(st.get("accepting"), bool) \
+                or not isinstance(st.get("edges"), list):
+            raise bad(f"state {i}: not an object with id {i}, accepting (true/false) and edges")
+        for e in st["edges"]:
+            to = e.get("to") if isinstance(e, dict) else None
+            if isinstance(to, bool) or not isinstance(to, int) or not 0 <= to < n:
+                raise bad(f"state {i}: an edge to {to!r}, not a state (0..{n - 1})")
+            cubes = e.get("cubes")
+            if not isinstance(cubes, list) or not all(isinstance(c, list) for c in cubes):
+                raise bad(f"state {i}: the edge to {to} has no list of cubes")
+            for cube in cubes:
+                for lit in cube:
+                    if not isinstance(lit, str) or (lit[1:] if lit.startswith("!") else lit) not in known:
+                        raise bad(f"state {i}: the edge to {to} has the literal {lit!r}, not over the atoms")
+    return data
 
 
 def _diagram_from_guards(b: BDD, tables: list[dict[int, int]]):

@@ -3,6 +3,7 @@ JSON round trips; networkx and DOT carry what they document."""
 
 from __future__ import annotations
 
+import json
 import re
 from itertools import combinations
 
@@ -247,3 +248,34 @@ def test_streamed_guards_are_the_edge_covers(text):
         row = next(r for r in rows if r.split(" ", 1)[0] == str(q) and "->" in r)
         edges = dict((int(t), g) for t, g in re.findall(r"-> (\d+) \[(.*?)\](?=   ->|$)", row))
         assert edges == {s: a._text_of(c, tl) for (p, s), c in want.items() if p == q}
+
+
+def _mutated(doc: dict, **changes) -> str:
+    return json.dumps({**doc, **changes})
+
+
+def test_from_json_refuses_what_is_not_an_automaton_document_by_field():
+    # main: from_json("garbage") raised JSONDecodeError, and "initial": 99 was accepted silently
+    from ltlplan.errors import InvalidArgumentError
+
+    a = translate("F a & (b U c)")
+    doc = json.loads(a.to_json())
+    state0 = doc["states"][0]
+    bad_edge = {**state0, "edges": [{**state0["edges"][0], "to": 99}]}
+    bad_lit = {**state0, "edges": [{**state0["edges"][0], "cubes": [["nosuch"]]}]}
+    cases = [
+        ("garbage", "not JSON (line 1, column 1)"),
+        ('{"format": "ltlplan-automaton"', "not JSON (line 1, column 31)"),
+        (_mutated(doc, initial=99), '"initial" is 99'),
+        (_mutated(doc, num_states=10**12), '"num_states" is 1000000000000'),
+        (_mutated(doc, num_states=2), 'not a list of the 2 states'),
+        (_mutated(doc, prefixes="ugly"), '"prefixes" is \'ugly\''),
+        (_mutated(doc, version=7), "version 7"),
+        (_mutated(doc, atoms=["a", "a"]), "distinct names"),
+        (_mutated(doc, states=[bad_edge] + doc["states"][1:]), "state 0: an edge to 99, not a state (0..4)"),
+        (_mutated(doc, states=[bad_lit] + doc["states"][1:]), "the literal 'nosuch', not over the atoms"),
+    ]
+    for text, words in cases:
+        with pytest.raises(InvalidArgumentError, match=re.escape(words)):
+            Automaton.from_json(text)
+    assert Automaton.from_json(a.to_json()) == a
