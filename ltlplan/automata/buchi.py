@@ -85,6 +85,8 @@ DEFAULT_MAX_STATES = 10_000
 HOA_MAX_STATES = 1_000_000
 #: the translator recurses on the formula's nesting depth
 _MAX_DEPTH = 400
+#: the most edges one state may get (products of the conjuncts' expansions)
+_MAX_TERMS = 20_000
 
 Letter = Iterable[str]
 #: one edge: (target, guard BDD node, acceptance marks)
@@ -569,29 +571,35 @@ class _Translator:
         self._neg: dict[Formula, Formula] = {}
         self._reduced: dict[frozenset, frozenset | None] = {}
         self._keys: dict[Formula, tuple] = {}
+        self._unions: dict[tuple[frozenset, frozenset], frozenset | None] = {}
 
     # terms ------------------------------------------------------------------------------
     def compact(self, terms: list[_Term]) -> list[_Term]:
-        """Next states reduced (contradictory terms dropped), same (next, promises) merged."""
+        """Terms with the same (next, promises) merged."""
         groups: dict[tuple[frozenset, frozenset], int] = {}
         b = self.b
-        reduce = self.reduce
         for g, nxt, prom in terms:
-            r = reduce(nxt) if len(nxt) > 1 else nxt
-            if r is None:
-                continue
-            key = (r, prom)
+            key = (nxt, prom)
             groups[key] = b.or_(groups.get(key, 0), g)
         return [(g, nxt, prom) for (nxt, prom), g in groups.items() if g != 0]
 
     def product(self, xs: list[_Term], ys: list[_Term]) -> list[_Term]:
         b = self.b
         out = []
+        if len(xs) * len(ys) > _MAX_TERMS:
+            raise AutomatonTooLargeError(
+                f"Büchi translation stopped: a state would have more than {_MAX_TERMS:,} "
+                f"edges ({len(xs):,} x {len(ys):,} combinations of its conjuncts); the "
+                f"automaton would be too large. Simplify the formula or split it into "
+                f"parts", limit=_MAX_TERMS, reached=len(xs) * len(ys))
+        union = self.union
         for g1, n1, p1 in xs:
             for g2, n2, p2 in ys:
                 g = b.and_(g1, g2)
                 if g != 0:
-                    out.append((g, n1 | n2, p1 | p2))
+                    nxt = union(n1, n2)
+                    if nxt is not None:
+                        out.append((g, nxt, p1 | p2))
         return self.compact(out)
 
     def terms(self, f: Formula) -> list[_Term]:
@@ -614,6 +622,7 @@ class _Translator:
             r = self.compact([t for op in f.operands for t in self.terms(op)])
         elif isinstance(f, Next):
             c = _conjuncts(f.operand)
+            c = None if c is None else self.reduce(c)
             r = [] if c is None else [(1, c, E)]
         elif isinstance(f, Eventually):
             r = self.compact(self.terms(f.operand) + [(1, frozenset((f,)), frozenset((f.operand,)))])
@@ -733,6 +742,41 @@ class _Translator:
                 out = None
                 break
         self._reduced[conj] = out
+        return out
+
+    def union(self, n1: frozenset, n2: frozenset) -> frozenset | None:
+        """The reduced conjunction of two reduced next states (only the pairs across the two
+        are tested); None when contradictory."""
+        if not n1 or n1 == n2:
+            return n2
+        if not n2:
+            return n1
+        key = (n1, n2)
+        hit = self._unions.get(key, 0)
+        if hit != 0:
+            return hit  # type: ignore[return-value]
+        imp, neg = self.implies, self.negation
+        only1 = sorted((c for c in n1 if c not in n2), key=self.key)
+        only2 = sorted((d for d in n2 if d not in n1), key=self.key)
+        drop: set = set()
+        for c in only1:
+            for d in only2:
+                if d in drop:
+                    continue
+                if imp(d, c):
+                    drop.add(c)
+                    break
+                if imp(c, d):
+                    drop.add(d)
+        out: frozenset | None = (n1 | n2) - drop
+        for c in only1:
+            if c in drop:
+                continue
+            nc = neg(c)
+            if any(d not in drop and (imp(d, nc) or imp(c, neg(d))) for d in only2):
+                out = None
+                break
+        self._unions[key] = out
         return out
 
     # the automaton ----------------------------------------------------------------------

@@ -187,6 +187,11 @@ def test_limits_and_bad_arguments():
     assert e.value.limit == 10
     with pytest.raises(InvalidArgumentError, match="max_states"):
         translate_buchi("F p", max_states=0)
+    # 2**40 combinations in the first state: refused early, not enumerated
+    t = time.process_time()
+    with pytest.raises(AutomatonTooLargeError, match="edges"):
+        translate_buchi(" & ".join(f"F p{i}" for i in range(40)))
+    assert time.process_time() - t < 10
     with pytest.raises(InvalidArgumentError, match="nested"):
         translate_buchi("X " * 500 + "p")
     with pytest.raises(TypeError):
