@@ -361,6 +361,103 @@ class BuchiAutomaton:
         """
         return "\n".join(self.iter_hoa(name))
 
+    def _guard_text(self, g: int) -> str:
+        from .automaton import _atom_text
+
+        cubes = self._bdd.isop(g)
+        if not cubes:
+            return "false"
+        lits = [[("" if pos else "!") + _atom_text(self.atoms[v]) for v, pos in c] for c in cubes]
+        if len(lits) == 1:
+            return " & ".join(lits[0]) if lits[0] else "true"
+        return " | ".join(f"({' & '.join(c)})" if len(c) > 1 else c[0] for c in lits)
+
+    def summary(self) -> list[str]:
+        """Three lines: the formula, the counts, the acceptance.
+
+        Examples
+        --------
+        >>> print("\\n".join(translate_buchi("G F p").summary()))
+        Büchi automaton of G F p (state-based)
+        2 states, 4 edges, atoms: p
+        initial state: 0; acceptance: Inf(0), accepting states: 0
+        """
+        kind = "state-based" if self.state_based else "transition-based"
+        k = self.num_sets
+        cond = "t (every run)" if k == 0 else "&".join(f"Inf({i})" for i in range(k))
+        if self.state_based:
+            acc = sorted(self.accepting)
+            cond += ", accepting states: " + (", ".join(map(str, acc)) if acc else "none")
+        return [f"Büchi automaton of {self.formula_text()} ({kind})",
+                f"{self.num_states} states, {self.num_edges} edges, "
+                f"atoms: {', '.join(self.atoms) if self.atoms else '(none)'}",
+                f"initial state: 0; acceptance: {cond}"]
+
+    def iter_text(self) -> Iterator[str]:
+        """:meth:`summary`, then a table of the states: their marks and edges
+        (``-> target [guard] {marks}``), one line per state.
+
+        Examples
+        --------
+        >>> for line in translate_buchi("G F p & G F q", state_based=False).iter_text():
+        ...     print(line)
+        Büchi automaton of (G F p) & (G F q) (transition-based)
+        1 states, 4 edges, atoms: p, q
+        initial state: 0; acceptance: Inf(0)&Inf(1)
+        state  marks  edges
+        0      -      -> 0 [p & q] {0 1}   -> 0 [p & !q] {1}   -> 0 [!p & q] {0}   -> 0 [!p & !q]
+        """
+        yield from self.summary()
+        yield "state  marks  edges"
+
+        def marks(m) -> str:
+            return "{" + " ".join(map(str, sorted(m))) + "}"
+
+        for q in self.states:
+            sm = marks(self._state_marks[q]) if self.state_based and self._state_marks[q] else "-"
+            edges = "   ".join(
+                f"-> {t} [{self._guard_text(g)}]" + ("" if self.state_based or not m
+                                                    else " " + marks(m))
+                for t, g, m in self._edges[q])
+            yield f"{q:<6} {sm:<6} {edges}".rstrip()
+
+    def iter_dot(self) -> Iterator[str]:
+        """Graphviz DOT (accepting states double-circled; edge marks in the labels)."""
+        from .automaton import _quote
+
+        yield from ("digraph buchi {", "  rankdir=LR;", "  node [shape=circle];",
+                    '  init [shape=point, label=""];', "  init -> 0;")
+        acc = self.accepting if self.state_based else frozenset()
+        for q in self.states:
+            yield f'  {q} [label="{q}"' + (", shape=doublecircle" if q in acc else "") + "];"
+        for q in self.states:
+            for t, g, m in self._edges[q]:
+                label = self._guard_text(g)
+                if m and not self.state_based:
+                    label += " {" + " ".join(map(str, sorted(m))) + "}"
+                yield f"  {q} -> {t} [label={_quote(label)}];"
+        yield "}"
+
+    def to_dot(self) -> str:
+        """The automaton in Graphviz DOT (see :meth:`iter_dot`).
+
+        Examples
+        --------
+        >>> print(translate_buchi("F G p").to_dot())
+        digraph buchi {
+          rankdir=LR;
+          node [shape=circle];
+          init [shape=point, label=""];
+          init -> 0;
+          0 [label="0"];
+          1 [label="1", shape=doublecircle];
+          0 -> 1 [label="p"];
+          0 -> 0 [label="true"];
+          1 -> 1 [label="p"];
+        }
+        """
+        return "\n".join(self.iter_dot())
+
     def formula_text(self) -> str:
         """The formula in Spot syntax, or a description when there is none."""
         if self.formula is None:

@@ -336,3 +336,19 @@ def test_bench_table(capsys):
     for name, text, spot_b, _ in bench.USUAL:
         if spot_b:
             assert translate_buchi(text).num_states <= 2 * spot_b, name
+
+
+def test_text_and_dot():
+    a = translate_buchi('G F "x > 3" & G (a -> F b)')
+    text = list(a.iter_text())
+    assert text[0].startswith("Büchi automaton of") and "(state-based)" in text[0]
+    assert f"{a.num_states} states, {a.num_edges} edges" in text[1]
+    assert len(text) == 4 + a.num_states
+    for q in a.states:  # a state's line shows its mark exactly when it is accepting
+        assert text[4 + q].split()[1] == ("{0}" if q in a.accepting else "-")
+    assert '"x > 3"' in "\n".join(text)
+    dot = a.to_dot()
+    assert dot.count(" -> ") == a.num_edges + 1  # and init -> 0
+    assert dot.count("doublecircle") == len(a.accepting)
+    g = translate_buchi("G F p & G F q", state_based=False)
+    assert "{0 1}" in "\n".join(g.iter_text()) and "{0 1}" in g.to_dot()
