@@ -265,7 +265,25 @@ class BuchiAutomaton:
         >>> translate_buchi("G p & F !p").is_empty(), translate_buchi("G F p").is_empty()
         (True, False)
         """
-        return not self._edges[0]
+        hit = self._cache.get("empty")
+        if hit is None:
+            n = self.num_states
+            succ = [[(t, m) for t, g, m in row if g != 0] for row in self._edges]
+            comp, acc = _accepting_components(n, succ, self.num_sets)
+            seen = {0}
+            stack = [0]
+            hit = True
+            while stack:
+                q = stack.pop()
+                if comp[q] in acc:
+                    hit = False
+                    break
+                for t, _ in succ[q]:
+                    if t not in seen:
+                        seen.add(t)
+                        stack.append(t)
+            self._cache["empty"] = hit
+        return hit
 
     # -- conversions ----------------------------------------------------------------------
     def degeneralize(self) -> "BuchiAutomaton":

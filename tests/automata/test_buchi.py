@@ -163,6 +163,24 @@ def test_empty_language():
         a = translate_buchi(text)
         assert a.is_empty() and a.num_states == 1 and a.num_edges == 0
     assert not translate_buchi("G F a").is_empty()
+    # read from HOA (not trimmed): a cycle without the mark, an accepting state unreachable
+    text = """HOA: v1
+States: 3
+Start: 0
+AP: 1 "p"
+Acceptance: 1 Inf(0)
+--BODY--
+State: 0
+[0] 0
+[!0] 1
+State: 1
+[t] 1
+State: 2 {0}
+[t] 2
+--END--"""
+    a = BuchiAutomaton.from_hoa(text)
+    assert a.is_empty() and not a.accepts_lasso([], [{"p"}, set()])
+    assert not BuchiAutomaton.from_hoa(text.replace("[t] 1", "[t] 2")).is_empty()
 
 
 def test_ten_recurrences_under_a_second():
