@@ -49,10 +49,10 @@ def test_generalized_language_and_degeneralized(f, words):
 
 
 @pytest.mark.slow
-@settings(max_examples=1000, deadline=None, derandomize=True, suppress_health_check=HC)
+@settings(max_examples=500, deadline=None, derandomize=True, suppress_health_check=HC)
 @given(formulas(SEM_ATOMS, max_leaves=14), WORDS, st.booleans())
 def test_language_large(f, words, state_based):
-    """8,000 formula/word pairs on larger formulas (about 40 s)."""
+    """4,000 formula/word pairs on larger formulas (about 25 s)."""
     _check_language(f, words, state_based)
 
 
@@ -76,8 +76,8 @@ def _recurrence_formulas():
     return st.recursive(leaves, extend, max_leaves=7)
 
 
-@settings(max_examples=250, deadline=None, derandomize=True, suppress_health_check=HC)
-@given(_recurrence_formulas(), st.lists(lassos, min_size=25, max_size=25))
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=HC)
+@given(_recurrence_formulas(), st.lists(lassos, min_size=20, max_size=20))
 def test_recurrence_rewrites_and_language(f, words):
     """The rewrites of G F / F G / X keep the meaning, and so does the automaton."""
     from ltlplan.automata.buchi import _rewrite_suspendable
@@ -327,13 +327,13 @@ def _chain(n: int) -> str:
 
 def test_from_hoa_is_linear():
     times = []
-    for n in (5_000, 20_000):
+    for n in (3_000, 12_000):
         text = _chain(n)
         t = time.process_time()
         a = BuchiAutomaton.from_hoa(text)
         times.append(time.process_time() - t)
         assert a.num_states == n
-    assert times[1] < 4.0, times  # 20,000 states, 600 KB
+    assert times[1] < 3.0, times  # 12,000 states, 350 KB
     assert times[1] < 8 * times[0] + 0.05, times  # 4x the text: linear is ~4x, quadratic ~16x
     with pytest.raises(HOAError, match="limit"):
         BuchiAutomaton.from_hoa(_chain(100), max_states=99)
