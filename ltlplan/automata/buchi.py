@@ -982,7 +982,8 @@ def _rewrite_suspendable(f: Formula) -> Formula:
     - ``G F (a & F y) = G F (a & X F y) = G F a & G F y``, ``G F (a & s) = G F a & s``,
       ``G F X y = G F y``; dually ``F G (a | G y) = F G a | F G y``, ``F G X y = F G y``;
     - ``F a | F b | s = F (a | b | s)`` (one eventuality instead of several);
-      ``F G a & F G b = F G (a & b)``.
+      ``F G a & F G b = F G (a & b)``;
+    - ``G a | (a U b) = a W b`` and ``F a & (a R b) = a M b``.
     """
     memo: dict = {}
 
@@ -1066,6 +1067,14 @@ def _rewrite_suspendable(f: Formula) -> Formula:
                 return or_(*un, Eventually(or_(*rest))) if un else Eventually(or_(*ops))
             return Eventually(x)
         if isinstance(g, Or):
+            # G a | (a U b) = a W b
+            alw = {x.operand: x for x in kids if isinstance(x, Always)}
+            if alw:
+                for x in kids:
+                    if isinstance(x, Until) and x.left in alw:
+                        kids = [y for y in kids if y is not x and y is not alw[x.left]]
+                        kids.append(WeakUntil(x.left, x.right))
+                        return build(g, kids)
             evs = [x for x in kids if isinstance(x, Eventually)]
             more = [x for x in kids if susp(x) and not isinstance(x, Eventually)]
             if evs and len(evs) + len(more) >= 2:
@@ -1074,6 +1083,14 @@ def _rewrite_suspendable(f: Formula) -> Formula:
                 return or_(Eventually(or_(*inner)), *rest)
             return or_(*kids)
         if isinstance(g, And):
+            # F a & (a R b) = a M b
+            evn = {x.operand: x for x in kids if isinstance(x, Eventually)}
+            if evn:
+                for x in kids:
+                    if isinstance(x, Release) and x.left in evn:
+                        kids = [y for y in kids if y is not x and y is not evn[x.left]]
+                        kids.append(StrongRelease(x.left, x.right))
+                        return build(g, kids)
             pers = [x for x in kids if isinstance(x, Eventually) and isinstance(x.operand, Always)]
             if len(pers) >= 2:
                 rest = [x for x in kids if x not in pers]

@@ -58,7 +58,7 @@ def test_language_large(f, words, state_based):
 
 def _recurrence_formulas():
     """Random formulas rich in G F, F G, X F, X G and Boolean mixtures of them."""
-    from ltlplan.logic.syntax import Always, Eventually, Next, Not, Until, and_, or_
+    from ltlplan.logic.syntax import Always, Eventually, Next, Not, Release, Until, and_, or_
 
     leaves = st.sampled_from([parse(x) for x in ("p", "q", "r", "!p", "!q")])
     wrap = [lambda x: Always(Eventually(x)), lambda x: Eventually(Always(x)),
@@ -71,6 +71,9 @@ def _recurrence_formulas():
             st.lists(children, min_size=2, max_size=3).map(lambda xs: and_(*xs)),
             st.lists(children, min_size=2, max_size=3).map(lambda xs: or_(*xs)),
             st.tuples(children, children).map(lambda t: Until(*t)),
+            st.tuples(children, children).map(lambda t: Release(*t)),
+            st.tuples(children, children).map(lambda t: or_(Always(t[0]), Until(*t))),
+            st.tuples(children, children).map(lambda t: and_(Eventually(t[0]), Release(*t))),
         )
 
     return st.recursive(leaves, extend, max_leaves=7)
@@ -98,6 +101,9 @@ def test_recurrence_rewrites_and_language(f, words):
     ("G F (a & X b)", "G F (a & X b)"),           # not split: X b is not eventual
     ("F G (a | X G b)", "F G a | F G b"),
     ("G (a & X F b)", "G a & G F b"),
+    ("G a | (a U b) | c", "(a W b) | c"),
+    ("F a & (a R b) & c", "(a M b) & c"),
+    ("G a | (b U c)", "G a | (b U c)"),           # different left operands: kept
 ])
 def test_recurrence_rewrites(text, rewritten):
     from ltlplan.automata.buchi import _rewrite_suspendable
