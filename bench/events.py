@@ -146,7 +146,7 @@ def sub_problem_rows(learn: float, run: float, rules, holds=("reference", "state
 def _hold_phase(res, mission):
     """(events, steps), events/s and the worst goal distance / eps of the hold phase (for a
     region goal: the smallest margin to the goal region, negative outside)."""
-    from ltlplan.execute.stats import goal_distance, goal_predicate
+    from ltlplan.results.stats import goal_distance, goal_predicate
 
     for seg in res.segments:
         ne, ns = seg.stats.get("events"), getattr(seg.result, "n_steps", None)

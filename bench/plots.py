@@ -114,7 +114,7 @@ def main() -> None:
             plots._THINNED.clear()
             t1 = time.monotonic()
             fig = getattr(plots, f"plot_{name}")(res)
-            plots._save(fig, out / f"{name}-again.png")
+            plots.save_figure(fig, out / f"{name}-again.png")
             each[name] = time.monotonic() - t1
         rows.append((label, total_s, len(written), each))
     plots.MAX_PLOT_POINTS = default

@@ -28,10 +28,10 @@ if _argv0 == "-m" or _argv0.endswith(("/ltlplan", "\\ltlplan.exe")):
 
     quiet_early_signals()
 
-import importlib
 import logging
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
+from ._lazy import lazy_names
 from .errors import (AutomatonTooLargeError, ControllerDivergedError, ControllerError,
                      ExpressionError, FormulaClassError, LtlplanError, LTLSyntaxError,
                      MissionError, NoAcceptingPathError)
@@ -72,8 +72,8 @@ _LAZY = {
     "Plan": "ltlplan.planning.planner",
     "Stage": "ltlplan.planning.planner",
     # execution
-    "run": "ltlplan.execute",
-    "MissionResult": "ltlplan.execute",
+    "run": "ltlplan.pipeline",
+    "MissionResult": "ltlplan.results.records",
     # campaigns
     "sweep": "ltlplan.campaign",
     "load_campaign": "ltlplan.campaign",
@@ -83,7 +83,7 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers (keep in step wi
     from .automata.automaton import Automaton
     from .automata.translate import translate
     from .campaign import load_campaign, sweep
-    from .execute import MissionResult, run
+    from .results.records import MissionResult
     from .logic.classes import is_cosafe, is_safe, require_cosafe, require_safe
     from .logic.normal import atoms, nnf, simplify
     from .logic.parser import parse
@@ -92,6 +92,7 @@ if TYPE_CHECKING:  # what the lazy names are, for type checkers (keep in step wi
     from .logic.syntax import Formula
     from .mission.loader import load_mission
     from .mission.model import Mission
+    from .pipeline import run
     from .planning.planner import Plan, Stage, plan
     from .systems.dynamics import ControlAffine, Reference
     from .systems.polytope import Polytope
@@ -100,16 +101,4 @@ __all__ = sorted([*_LAZY, "__version__", "LtlplanError", "LTLSyntaxError", "Form
                   "AutomatonTooLargeError", "MissionError", "ExpressionError",
                   "NoAcceptingPathError", "ControllerError", "ControllerDivergedError"])
 
-
-def __getattr__(name: str) -> Any:
-    try:
-        module = _LAZY[name]
-    except KeyError:
-        raise AttributeError(f"module 'ltlplan' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, __all__)

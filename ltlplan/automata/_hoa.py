@@ -36,6 +36,7 @@ import re
 from typing import Any
 
 from ..errors import HOAError
+from ._minimize import natural_key
 from .bdd import BDD
 
 __all__ = ["read_hoa"]
@@ -255,8 +256,6 @@ class _Parser:
 
     # -- the document
     def parse(self) -> dict:
-        from ._minimize import natural_key
-
         first = self.take("header", "HOA:")
         version = self.take("ident")
         if version.text != "v1":

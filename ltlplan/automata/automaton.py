@@ -44,9 +44,12 @@ import json.encoder
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Iterator, Sequence
 
-from ..errors import InvalidArgumentError
-from ..logic.syntax import FALSE, TRUE, Atom, Formula, Not, and_, or_
-from ._minimize import canonical_diagram, intern_node
+from ..errors import InvalidArgumentError, LTLSyntaxError
+from ..logic.parser import parse
+from ..logic.printing import to_string
+from ..logic.syntax import Atom, FALSE, Formula, Not, TRUE, and_, or_
+from ._hoa import read_hoa
+from ._minimize import canonical_diagram, intern_node, quotient, refine
 from .bdd import BDD
 
 __all__ = ["Automaton"]
@@ -778,7 +781,6 @@ class Automaton:
             message names the field.
         """
         data = _checked_json(text)
-        from ..logic.parser import parse
 
         order = tuple(data.get("order") or data["atoms"])
         level_of = {a: i for i, a in enumerate(order)}
@@ -846,9 +848,6 @@ class Automaton:
         >>> a == translate("F p")
         True
         """
-        from ._hoa import read_hoa
-        from ._minimize import quotient, refine
-
         data = read_hoa(text, prefixes)
         b = data["bdd"]
         nodes, roots = _diagram_from_guards(b, data["tables"])
@@ -857,9 +856,6 @@ class Automaton:
         n, qnodes, qroots, accepting = quotient(list(nodes), list(roots), block, acc)
         formula = None
         if data["name"]:
-            from ..errors import LTLSyntaxError
-            from ..logic.parser import parse
-
             try:
                 formula = parse(data["name"])
             except LTLSyntaxError:
@@ -1007,6 +1003,5 @@ def _diagram_from_guards(b: BDD, tables: list[dict[int, int]]):
 def _formula_text(f: Formula | None) -> str:
     if f is None:
         return "an automaton read from HOA"
-    from ..logic.printing import to_string
 
     return to_string(f)

@@ -45,9 +45,11 @@ from typing import Iterable
 
 import numpy as np
 
-from ..errors import AutomatonTooLargeError, FormulaClassError
-from ..logic.syntax import (FALSE, TRUE, Always, And, Atom, Const, Equiv, Eventually, Formula,
-                            Implies, Next, Not, Or, Release, StrongRelease, Until, WeakUntil, Xor,
+from ..errors import AutomatonTooLargeError, FormulaClassError, InvalidArgumentError
+from ..logic.parser import parse
+from ..logic.printing import to_string
+from ..logic.syntax import (Always, And, Atom, Const, Equiv, Eventually, FALSE, Formula, Implies,
+                            Next, Not, Or, Release, StrongRelease, TRUE, Until, WeakUntil, Xor,
                             and_, iter_subformulas, or_)
 from ._minimize import natural_key as _natural_key, quotient as _quotient, refine as _refine
 from .automaton import Automaton
@@ -62,8 +64,6 @@ _PREFIXES = ("good", "bad")
 # normalisation
 # =========================================================================================
 def _text(f: Formula) -> str:
-    from ..logic.printing import to_string
-
     return to_string(f)
 
 
@@ -331,11 +331,8 @@ def _prepare(formula: Formula | str, prefixes: str,
     The names of the atoms of the formula are added to ``atoms`` when given.
     """
     if prefixes not in _PREFIXES:
-        from ..errors import InvalidArgumentError
-
         raise InvalidArgumentError(f"prefixes must be one of {_PREFIXES!r}, not {prefixes!r}")
     if isinstance(formula, str):
-        from ..logic.parser import parse
         formula = parse(formula)
     if not isinstance(formula, Formula):
         raise TypeError(f"formula must be a Formula or a string, not {type(formula).__name__}")
@@ -952,8 +949,6 @@ def translate(formula: Formula | str, *, prefixes: str = "good",
     3
     """
     if not isinstance(max_states, int) or max_states < 1:
-        from ..errors import InvalidArgumentError
-
         raise InvalidArgumentError(f"max_states must be a positive integer, not {max_states!r}")
     names: set[str] = set()
     source, table, root = _prepare(formula, prefixes, names)

@@ -41,11 +41,12 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
 from ..errors import LtlplanError, MissionError
+from ..execute.signals import deferred, exit_code_of
 from ..report.files import FolderLock, OutputFolderError, atomic_write_text, refuse_inputs_as_outputs
 from .results import (RowWriter, columns, read_header, read_rows, summarize, validate_rows,
                       write_plots, write_summary)
 from .spec import Campaign, RunSpec, load_campaign
-from .task import BLAS_ENV, run_rows
+from .task import BLAS_ENV, error_row, run_rows
 
 __all__ = ["sweep", "SweepResult", "SweepInterrupted", "default_out_dir", "cpu_count", "BLAS_ENV",
            "check_workers", "max_local_workers", "WORKERS_PER_CORE"]
@@ -95,8 +96,6 @@ class SweepInterrupted(KeyboardInterrupt):
     @property
     def exit_code(self) -> int:
         """130 for Ctrl-C, 143 for SIGTERM."""
-        from ..execute.signals import exit_code_of
-
         return exit_code_of(self.cause) if self.cause is not None else 130
 
 
@@ -318,7 +317,6 @@ def _sweep(campaign: Campaign, client, out_dir: Path, workers, scheduler, resume
     summary = summarize(campaign, rows, complete=complete, wall_time=time.monotonic() - t0,
                         workers=n_workers)
     summary["interrupted"] = interrupted is not None
-    from ..execute.signals import deferred
 
     with deferred(reraise=interrupted is None):  # a second signal does not tear summary.json
         write_summary(out_dir / "summary.json", summary)
@@ -600,11 +598,9 @@ def _error_of(status: str, res: Any) -> BaseException:
 
 
 def _lost_row(spec, exc: BaseException) -> dict[str, Any]:
-    from .task import _error_row
-
     try:
         text = str(exc)
     except Exception:  # noqa: BLE001 - an exception whose str() fails
         text = repr(exc)
     return {"run_id": spec.run_id, **spec.values, "seed": spec.seed,
-            **_error_row(3, "worker-lost", f"{type(exc).__name__}: {text}", 0.0)}
+            **error_row(3, "worker-lost", f"{type(exc).__name__}: {text}", 0.0)}

@@ -26,6 +26,9 @@ import numpy as np
 
 from ..errors import MissionError
 from ..mission.yamlsafe import read_text_file
+from ..report.files import atomic_write_text, to_jsonable
+from ..report.figures import figure, save_figure
+from ..report.map_plot import draw_workspace
 from .task import ROW_COLUMNS, reproduce_args
 
 __all__ = ["columns", "RowWriter", "read_rows", "validate_rows", "wilson_interval", "summarize", "write_summary",
@@ -339,8 +342,6 @@ def _shell_join(args: Sequence[str]) -> str:
 
 
 def write_summary(path: Path, summary: Mapping[str, Any]) -> None:
-    from ..report.files import atomic_write_text, to_jsonable
-
     atomic_write_text(path, json.dumps(to_jsonable(summary), indent=2) + "\n")
 
 
@@ -372,7 +373,6 @@ def plot_satisfaction_map(campaign, rows: Sequence[Mapping[str, Any]], path: Pat
     keys = map_keys(campaign)
     if keys is None or not rows:
         return False
-    from ..report.plots import _figure, _save
 
     mission = campaign.load_mission()
     names = list(mission.state_names)
@@ -380,7 +380,7 @@ def plot_satisfaction_map(campaign, rows: Sequence[Mapping[str, Any]], path: Pat
     xs = np.array([r.get(keys[0]) for r in rows], float)
     ys = np.array([r.get(keys[1]) for r in rows], float)
     outcomes = [_outcome(r) for r in rows]
-    fig = _figure(8.6, 6.0)
+    fig = figure(8.6, 6.0)
     fig.subplots_adjust(left=0.09, right=0.76, bottom=0.1, top=0.9)
     ax = fig.add_subplot(1, 1, 1)
     pad_x = 0.08 * (np.nanmax(xs) - np.nanmin(xs) or 1.0)
@@ -419,7 +419,7 @@ def plot_satisfaction_map(campaign, rows: Sequence[Mapping[str, Any]], path: Pat
     ax.set_title(f"{campaign.name}: {k} of {n} runs satisfied "
                  f"({100 * k / n:.0f} %, 95 % CI {100 * lo:.0f}-{100 * hi:.0f} %)", fontsize=10)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, framealpha=0.9)
-    _save(fig, path)
+    save_figure(fig, path)
     return True
 
 
@@ -453,7 +453,6 @@ def _draw_workspace(ax, mission, i: int, j: int) -> None:
     ws = getattr(mission, "workspace", None)
     if ws is None or {i, j} != set(ws.states):
         return
-    from ..report.plots import draw_workspace
 
     draw_workspace(ax, ws, cells=False, order=(0, 1) if (i, j) == tuple(ws.states) else (1, 0),
                    zorder=1.5)
@@ -501,9 +500,8 @@ def plot_histograms(rows: Sequence[Mapping[str, Any]], path: Path) -> bool:
     """Histograms of the acceptance time, the minimum safety margin and the events per run."""
     if not rows:
         return False
-    from ..report.plots import _figure, _save
 
-    fig = _figure(11.0, 3.6)
+    fig = figure(11.0, 3.6)
     fig.subplots_adjust(left=0.06, right=0.98, bottom=0.16, top=0.86, wspace=0.28)
     for n, (col, label) in enumerate((("t_accept", "time of acceptance [s]"),
                                       ("min_margin", "minimum safety margin"),
@@ -517,7 +515,7 @@ def plot_histograms(rows: Sequence[Mapping[str, Any]], path: Path) -> bool:
         ax.set_ylabel("runs")
         ax.legend(fontsize=7)
     fig.suptitle(f"{len(rows)} runs", fontsize=10)
-    _save(fig, path)
+    save_figure(fig, path)
     return True
 
 

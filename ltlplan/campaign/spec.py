@@ -70,11 +70,12 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..errors import LtlplanError, MissionError
+from ..errors import ExpressionError, LtlplanError, MissionError
 from ..mission import schema as S
-from ..mission.loader import build_mission
+from ..mission.loader import build_mission, load_mission_text
 from ..mission.overrides import split_key
 from ..mission.yamlsafe import Document, child_path, load_yaml_file, load_yaml_text, read_text_file
+from ..systems.expr import evaluate_constant
 
 __all__ = ["CAMPAIGN", "Campaign", "RunSpec", "load_campaign", "load_campaign_text",
            "campaign_json_schema", "is_campaign_file", "DISTRIBUTIONS"]
@@ -343,8 +344,6 @@ class Campaign:
 
     def load_mission(self):
         """The campaign's mission (as loaded from its text)."""
-        from ..mission.loader import load_mission_text
-
         return load_mission_text(self.mission_text, name=self.mission_path.stem,
                                  path=str(self.mission_path))
 
@@ -397,9 +396,6 @@ def _error(doc: Document, key: str, message: str, *, hint: str | None = None,
 
 def _number(doc: Document):
     def number(text: str, key: str) -> float:
-        from ..errors import ExpressionError
-        from ..systems.expr import evaluate_constant
-
         try:
             return evaluate_constant(text, {})
         except ExpressionError as exc:

@@ -22,7 +22,10 @@ from __future__ import annotations
 import time
 from typing import Any, Mapping, Sequence
 
-from ..errors import LtlplanError
+from ..errors import LtlplanError, NoAcceptingPathError
+from ..mission.loader import load_mission_text
+from ..mission.settings import apply_overrides
+from ..pipeline import run
 
 __all__ = ["ROW_COLUMNS", "BLAS_ENV", "prepare", "run_row", "run_rows", "row_of", "reproduce_args",
            "one_blas_thread"]
@@ -103,8 +106,6 @@ def prepare(mission, overrides: Mapping[str, Any], seed: int | None):
     >>> m2.initial_state.tolist(), m2.simulation.stage_time, m2.simulation.seed
     ([0.0, 0.5], 7.0, 3)
     """
-    from ..execute import apply_overrides
-
     return apply_overrides(mission, dict(overrides), seed=seed)
 
 
@@ -114,8 +115,6 @@ def _mission(text: str, name: str, path: str | None):
     digest = hashlib.sha256(text.encode()).hexdigest()
     m = _MISSIONS.get(digest)
     if m is None:
-        from ..mission.loader import load_mission_text
-
         m = load_mission_text(text, name=name, path=path)
         if len(_MISSIONS) > 8:
             _MISSIONS.clear()
@@ -143,7 +142,8 @@ def row_of(result) -> dict[str, Any]:
     }
 
 
-def _error_row(code: int, reason: str, message: str, wall: float) -> dict[str, Any]:
+def error_row(code: int, reason: str, message: str, wall: float) -> dict[str, Any]:
+    """The result columns of a run that gave no result (``ERROR: message`` as its verdict)."""
     return {"exit_code": code, "satisfied": False, "verdict": f"ERROR: {message}", "reason": reason,
             "t_accept": None, "min_margin": None, "max_abs_u": None, "events": None,
             "solver_steps": None, "wall_s": wall}
@@ -170,19 +170,15 @@ def run_row(mission_text: str, mission_name: str, mission_path: str | None, run_
     dict
         ``run_id``, the values, ``seed`` and :data:`ROW_COLUMNS`.
     """
-    from ..execute import run
-
     t0 = time.monotonic()
     head = {"run_id": int(run_id), **dict(values), "seed": int(seed)}
     overrides = {k: v for k, v in fixed.items() if k != "simulation.seed"}
     overrides.update({k: v for k, v in values.items() if k != "simulation.seed"})
     try:
-        mission = prepare(_mission(mission_text, mission_name, mission_path), overrides, seed)
-        result = run(mission)
+        result = run(_mission(mission_text, mission_name, mission_path), overrides=overrides,
+                     seed=seed)
         return {**head, **row_of(result)}
     except LtlplanError as exc:
-        from ..errors import NoAcceptingPathError
-
         msg = " ".join(str(exc).split())
         # no plan from this run's initial state, or an initial state that already violates the
         # formula or lies outside the safe set: an outcome of the campaign, not a broken one
@@ -192,12 +188,12 @@ def run_row(mission_text: str, mission_name: str, mission_path: str | None, run_
         elif str(getattr(exc, "key", None) or "").startswith("initial_state") or \
                 str(getattr(exc, "message", None) or exc).startswith("initial state"):
             reason = "initial-state"
-        return {**head, **_error_row(int(getattr(exc, "exit_code", 2) or 2), reason, msg,
+        return {**head, **error_row(int(getattr(exc, "exit_code", 2) or 2), reason, msg,
                                      time.monotonic() - t0)}
     except KeyboardInterrupt:
         raise
     except Exception as exc:  # noqa: BLE001 - a row says what went wrong; the campaign goes on
-        return {**head, **_error_row(3, "internal-error", f"{type(exc).__name__}: {exc}",
+        return {**head, **error_row(3, "internal-error", f"{type(exc).__name__}: {exc}",
                                      time.monotonic() - t0)}
 
 

@@ -22,11 +22,11 @@ from pathlib import Path
 
 from .._terminal import StatusLine, isatty
 from ..errors import LtlplanError
-from ..execute import MissionInterrupted, run
-from ..execute import runner
+from ..results.records import MissionInterrupted
 from ..execute.signals import Terminated, exit_code_of, handle_signals
 from ..mission.overrides import parse_override
-from ..report.files import default_out_dir, to_jsonable, write_plan_outputs
+from ..pipeline import run, write_plan
+from ..report.files import default_out_dir, to_jsonable
 from ..report.summary import summary_table
 from .options import (Out, add_output_command, check_output_folder, load_with_overrides,
                       record_failure)
@@ -123,8 +123,7 @@ def _handle(args: argparse.Namespace, say: Out) -> int:
     info = "stderr" if args.json else "stdout"
 
     if args.plan_only:
-        plan = runner._plan(mission)
-        written = write_plan_outputs(plan, out, inputs=[args.mission, *mission.input_files])
+        plan, written = write_plan(mission, out, inputs=[args.mission, *mission.input_files])
         if args.json:
             say(json.dumps(to_jsonable(plan.to_dict()), indent=2))
         elif not args.quiet:

@@ -19,10 +19,10 @@ import argparse
 import sys
 from typing import Iterable, Iterator, TextIO
 
-from ..automata.automaton import Automaton, _formula_text
+from ..automata.automaton import Automaton
 from ..automata.translate import translate
 from ..errors import FormulaClassError
-from ..logic import is_cosafe, is_safe, parse
+from ..logic import is_cosafe, is_safe, parse, to_string
 
 __all__ = ["register", "format_text", "iter_text"]
 
@@ -36,7 +36,8 @@ def _summary(a: Automaton) -> list[str]:
     acc_text = ", ".join(map(str, acc)) if acc else "none"
     if a.sink is not None and acc == [a.sink]:
         acc_text += " (accepting sink)"
-    return [f"{kind} prefixes of {_formula_text(a.formula)}",
+    what = "an automaton read from HOA" if a.formula is None else to_string(a.formula)
+    return [f"{kind} prefixes of {what}",
             f"{a.num_states} states ({sink_note}), {a.num_edges} edges, "
             f"atoms: {', '.join(a.atoms) if a.atoms else '(none)'}",
             f"initial state: {a.initial}; accepting: {acc_text}"]

@@ -18,8 +18,7 @@ Examples
 
 from __future__ import annotations
 
-import importlib
-
+from .._lazy import lazy_names
 from .base import (Controller, LearningResult, Monitor, TrackingProblem, available, get,
                    register, seed_stream, seeded_params, takes_seed)
 from ..systems.polytope import Polytope
@@ -37,16 +36,4 @@ _LAZY = {
 __all__ = sorted(["Controller", "LearningResult", "Monitor", "TrackingProblem", "available", "get",
                   "register", "Polytope", "seed_stream", "seeded_params", "takes_seed", *_LAZY])
 
-
-def __getattr__(name: str):
-    try:
-        module = _LAZY[name]
-    except KeyError:
-        raise AttributeError(f"module 'ltlplan.control' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, __all__)

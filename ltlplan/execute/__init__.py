@@ -62,16 +62,18 @@ checked over.
 
 Layout
 ------
-* :mod:`ltlplan.execute.results` -- the result types (:class:`MissionResult`, :class:`Segment`,
-  :class:`AutomatonStep`, :class:`Violation`, :class:`Replan`, :class:`Progress`) and
-  :func:`verdict_line`;
-* :mod:`ltlplan.execute.stats` -- goal distance and per-segment statistics (shared with the report);
+* :mod:`ltlplan.results` (below this package and the report, which both import it) -- the
+  result types (:class:`MissionResult`, :class:`Segment`, :class:`AutomatonStep`,
+  :class:`Violation`, :class:`Replan`, :class:`Progress`), :func:`verdict_line`, and the goal
+  distance and per-segment statistics; they are also importable from here;
 * :mod:`ltlplan.execute.monitor` -- the predicate monitor the controller calls;
-* :mod:`ltlplan.execute.overrides` -- :func:`apply_overrides`;
-* :mod:`ltlplan.execute.runner` -- :func:`run` itself.
+* :mod:`ltlplan.execute.controllers` -- each stage's controller, the warm start;
+* :mod:`ltlplan.execute.diagnostics` -- warnings and hints about a run;
+* :mod:`ltlplan.execute.runner` -- :class:`~ltlplan.execute.runner.Runner`, one mission's run;
+* :func:`run` is :func:`ltlplan.pipeline.run` (load, overrides, plan, execute, report) and
+  :func:`apply_overrides` is :func:`ltlplan.mission.settings.apply_overrides`.
 
-The names are imported lazily, so ``import ltlplan.execute.stats`` (as the report does) does not
-load the runner.
+The names are imported lazily, so importing the result types does not load the runner.
 
 Examples
 --------
@@ -82,25 +84,27 @@ Examples
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
 
+from .._lazy import lazy_names
+
 if TYPE_CHECKING:
-    from .monitor import _Monitor
-    from .overrides import apply_overrides
-    from .results import (AutomatonStep, MissionInterrupted, MissionResult, Progress, Replan,
-                          Segment, Violation, verdict_line)
-    from .runner import MAX_REPLANS, preflight, run
-    from .stats import goal_distance, segment_stats
+    from ..mission.settings import apply_overrides
+    from ..pipeline import run
+    from .monitor import PredicateMonitor
+    from ..results.records import (AutomatonStep, MissionInterrupted, MissionResult, Progress,
+                                   Replan, Segment, Violation, verdict_line)
+    from .runner import MAX_REPLANS, preflight
+    from ..results.stats import goal_distance, segment_stats
 
 _LAZY = {
-    "run": "runner", "MAX_REPLANS": "runner", "preflight": "runner",
-    "MissionResult": "results", "Segment": "results", "AutomatonStep": "results",
-    "Replan": "results", "Violation": "results", "Progress": "results",
-    "MissionInterrupted": "results", "verdict_line": "results",
-    "apply_overrides": "overrides",
-    "goal_distance": "stats", "segment_stats": "stats",
-    "_Monitor": "monitor",
+    "run": "ltlplan.pipeline", "MAX_REPLANS": ".runner", "preflight": ".runner",
+    "MissionResult": "ltlplan.results.records", "Segment": "ltlplan.results.records", "AutomatonStep": "ltlplan.results.records",
+    "Replan": "ltlplan.results.records", "Violation": "ltlplan.results.records", "Progress": "ltlplan.results.records",
+    "MissionInterrupted": "ltlplan.results.records", "verdict_line": "ltlplan.results.records",
+    "apply_overrides": "ltlplan.mission.settings",
+    "goal_distance": "ltlplan.results.stats", "segment_stats": "ltlplan.results.stats",
+    "PredicateMonitor": ".monitor",
 }
 
 __all__ = [
@@ -109,16 +113,4 @@ __all__ = [
     "goal_distance", "segment_stats",
 ]
 
-
-def __getattr__(name: str):
-    try:
-        module = _LAZY[name]
-    except KeyError:
-        raise AttributeError(f"module 'ltlplan.execute' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*__all__, "results", "stats", "monitor", "overrides", "runner"])
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, [*__all__, "controllers", "diagnostics", "monitor", "runner", "signals"])

@@ -39,9 +39,11 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..budget import remaining, wall_message
 from .signals import raise_pending
 
-__all__ = ["DenseOutput", "Margins", "SUBSAMPLES", "TIME_RESOLUTION", "MAX_EVALUATIONS"]
+__all__ = ["PredicateMonitor", "DenseOutput", "Margins", "SUBSAMPLES", "TIME_RESOLUTION",
+           "MAX_EVALUATIONS"]
 
 #: points per solver step at which the margins are evaluated before refining
 SUBSAMPLES = 4
@@ -251,7 +253,7 @@ def find_crossings(margins: Margins, dense: DenseOutput, *, subsamples: int = SU
     return out, uncertified
 
 
-class _Monitor:
+class PredicateMonitor:
     """The callable handed to the controller: records samples, reads letters, decides to stop.
 
     Called as ``monitor(t, x, event=False, dense=None)`` (see :mod:`ltlplan.execute.monitor`).
@@ -270,6 +272,7 @@ class _Monitor:
         self.samples_t: list[float] = []
         self.samples_x: list[np.ndarray] = []
         self.outcome: str | None = None
+        self.budget_message: str | None = None  # why a budget stopped the segment
         self.checks = 0
         self.events = 0  # event instants reported by the controller (monitor(..., event=True))
         self.dense_steps = 0  # steps checked with the controller's dense output
@@ -348,16 +351,14 @@ class _Monitor:
 
     def _check_budgets(self, t: float) -> None:
         """Stop the segment (outcome ``step-budget`` / ``wall-time``) when a budget is used up;
-        the message, kept on the runner, names the budget and what to change."""
-        from ..budget import remaining, wall_message
-
+        ``budget_message`` names the budget and what to change (the runner reads it)."""
         r = self.runner
         sim = getattr(r, "sim", None)
         max_steps = getattr(sim, "max_steps", None)
         what = "the hold phase" if self.phase == "hold" else f"stage {self.segment}"
         if max_steps is not None and self.checks > max_steps:
             self.outcome = "step-budget"
-            r.budget_message = (
+            self.budget_message = (
                 f"the solver-step budget of {max_steps:,} steps per stage (simulation.max_steps) was "
                 f"used up after {t - self.t0:.6g} s of the {self.duration:g} s of {what}; the solver "
                 "needs tiny steps here (a stiff plant, a fast reference, a tiny max_step or period?): "
@@ -368,5 +369,5 @@ class _Monitor:
             if left is not None and left < 0:
                 self.outcome = "wall-time"
                 wall = getattr(sim, "wall_time", None)
-                r.budget_message = wall_message(float(wall) if wall is not None else 0.0,
-                                                f"{what} (after {t - self.t0:.6g} s of simulated time)")
+                self.budget_message = wall_message(float(wall) if wall is not None else 0.0,
+                                                   f"{what} (after {t - self.t0:.6g} s of simulated time)")

@@ -29,7 +29,8 @@ from typing import Iterator
 
 from .._startup import clear_pending, command_running, interrupt, note_signal, pending_signal
 
-__all__ = ["Terminated", "handle_signals", "deferred", "exit_code_of", "raise_pending", "acknowledge"]
+__all__ = ["Terminated", "handle_signals", "deferred", "exit_code_of", "raise_pending", "acknowledge",
+           "stopped_by"]
 
 
 class Terminated(KeyboardInterrupt):
@@ -42,6 +43,25 @@ class Terminated(KeyboardInterrupt):
     @property
     def exit_code(self) -> int:
         return 128 + self.signum
+
+
+def stopped_by(exc: BaseException) -> tuple[str, str]:
+    """(reason, what) for an interruption: Ctrl-C or a terminating signal.
+
+    Examples
+    --------
+    >>> stopped_by(Terminated(15))
+    ('terminated', 'terminated by SIGTERM')
+    >>> stopped_by(KeyboardInterrupt())
+    ('interrupted', 'stopped by the user (Ctrl-C)')
+    """
+    if isinstance(exc, Terminated):
+        try:
+            name = signal.Signals(exc.signum).name
+        except ValueError:
+            name = f"signal {exc.signum}"
+        return "terminated", f"terminated by {name}"
+    return "interrupted", "stopped by the user (Ctrl-C)"
 
 
 def exit_code_of(exc: BaseException) -> int:

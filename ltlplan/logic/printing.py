@@ -39,7 +39,7 @@ import re
 from .syntax import (And, Atom, Const, Formula, Not, Or, fold, Implies, Equiv, Xor, Next, Eventually,
                      Always, Until, Release, WeakUntil, StrongRelease)
 
-__all__ = ["to_string", "STYLES", "atom_to_string"]
+__all__ = ["to_string", "STYLES", "atom_to_string", "formula_text"]
 
 _SYMBOLS = {
     "ascii": {Not: "!", And: "&", Or: "|", Implies: "->", Equiv: "<->", Xor: "xor", Next: "X",
@@ -132,3 +132,20 @@ def to_string(f: Formula, style: str = "ascii") -> str:
         return f" {op} ".join(out)
 
     return fold(f, combine)
+
+
+def formula_text(obj: object) -> str:
+    """A formula (guard) as the text of the formula syntax (``!a``, as in ``plan.json``), anything
+    else as ``str``.
+
+    Examples
+    --------
+    >>> from ltlplan.logic.parser import parse
+    >>> formula_text(parse("!a & b"))
+    '!a & b'
+    >>> formula_text(3)
+    '3'
+    """
+    if isinstance(obj, Formula):
+        return to_string(obj)
+    return str(obj)

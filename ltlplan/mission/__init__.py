@@ -3,6 +3,8 @@
 * :func:`load_mission` (also ``ltlplan.load_mission``) -- read and validate a mission file.
 * :class:`Mission`, :class:`Specification`, :class:`ControllerSpec`, :class:`SimulationSpec` --
   the validated form (:mod:`ltlplan.mission.model`).
+* :func:`apply_overrides` -- a mission with some settings replaced
+  (:mod:`ltlplan.mission.settings`; also ``ltlplan.execute.apply_overrides``).
 * :func:`json_schema` -- the JSON Schema of the format (``ltlplan schema`` prints it).
 
 Examples
@@ -14,7 +16,7 @@ True
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import lazy_names
 
 _LAZY = {
     "load_mission": "ltlplan.mission.loader",
@@ -24,20 +26,9 @@ _LAZY = {
     "ControllerSpec": "ltlplan.mission.model",
     "SimulationSpec": "ltlplan.mission.model",
     "json_schema": "ltlplan.mission.schema",
+    "apply_overrides": "ltlplan.mission.settings",
 }
 
 __all__ = sorted(_LAZY)
 
-
-def __getattr__(name: str):
-    try:
-        module = _LAZY[name]
-    except KeyError:
-        raise AttributeError(f"module 'ltlplan.mission' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, __all__)

@@ -13,6 +13,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..control import get
 from ..logic.syntax import Formula
 from ..planning.predicates import Predicate, evaluate, letter_at
 
@@ -73,8 +74,6 @@ class ControllerSpec:
 
     def build(self):
         """A fresh controller instance ``get(name)(**params)``."""
-        from ..control import get
-
         return get(self.name)(**dict(self.params))
 
 

@@ -31,6 +31,8 @@ import re
 from typing import Any, Callable, Iterable, Mapping
 
 from ..errors import MissionError
+from .schema import DEFAULT_CONTROLLER, kind_of
+from .yamlsafe import load_yaml_text
 
 __all__ = ["parse_override", "split_key", "apply_to_data", "format_key", "seed_overrides",
            "state_keys", "OVERRIDE_HINT"]
@@ -80,8 +82,6 @@ def parse_override(text: str, *, origin: str = "--set") -> tuple[str, Any]:
 
 def read_value(value: str, *, key: str = "", origin: str = "--set") -> Any:
     """A ``--set`` value as plain data (see :func:`parse_override`)."""
-    from .yamlsafe import load_yaml_text
-
     where = f"{origin} {key}".rstrip()
     if not value.strip():
         return None
@@ -240,7 +240,6 @@ def apply_to_data(data: Mapping[str, Any], overrides: Mapping[str, Any] | Iterab
     if new_name is not None and controller_params is not None:
         key, value = new_name
         old = (data.get("controller") or {}).get("name") if isinstance(data.get("controller"), Mapping) else None
-        from .schema import DEFAULT_CONTROLLER
 
         old = old or DEFAULT_CONTROLLER
         params = out.get("controller", {}).get("params") if isinstance(out.get("controller"), dict) else None
@@ -375,12 +374,7 @@ def _cannot(key: str, origin: str, here: str, node: Any, part: str | int) -> Mis
         if isinstance(node, list):
             return MissionError(f"{origin} {key}: `{here}` has {len(node)} entries, so there is no "
                                 f"entry [{part}]")
-        return MissionError(f"{origin} {key}: `{here}` is {_kind(node)}, not a list")
-    return MissionError(f"{origin} {key}: `{here}` is {_kind(node)}, not a mapping, so it has no key `{part}`",
+        return MissionError(f"{origin} {key}: `{here}` is {kind_of(node)}, not a list")
+    return MissionError(f"{origin} {key}: `{here}` is {kind_of(node)}, not a mapping, so it has no key `{part}`",
                         hint=f"replace the whole value: {origin} {here}={{{part}: ...}}" if here else None)
 
-
-def _kind(v: Any) -> str:
-    from .schema import _kind as kind
-
-    return kind(v)

@@ -23,6 +23,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
+from .yamlsafe import child_path
 
 __all__ = ["MISSION", "Field", "Record", "Variants", "Seq", "MapOf", "Either", "Number", "Integer",
            "Boolean", "String", "Expression", "AnyValue", "check", "json_schema", "all_key_paths",
@@ -356,7 +357,8 @@ MISSION = Record({
 
 # ------------------------------------------------------------------------------ checking
 
-def _kind(value: Any) -> str:
+def kind_of(value: Any) -> str:
+    """How ``value`` is named in messages (``a mapping``, ``a list``, ``a string``...)."""
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, list):
@@ -408,8 +410,6 @@ def _short_int(v: int) -> str:
 def check_plain_numbers(value: Any, key: str) -> None:
     """Refuse, anywhere inside ``value`` (a parameter given as any YAML), an integer too large for a
     float and a date, which YAML reads as a timestamp (for values that are not checked by type)."""
-    from .yamlsafe import child_path
-
     if isinstance(value, bool):
         return
     if isinstance(value, int):
@@ -436,13 +436,11 @@ def check(value: Any, spec: Any, key: str, number: Callable[[str, str], float]) 
     ------
     SchemaViolation
     """
-    from .yamlsafe import child_path
-
     if isinstance(spec, Number):
         if value is None and spec.nullable:
             return None
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-            raise SchemaViolation(f"expected a number, found {_kind(value)}", key)
+            raise SchemaViolation(f"expected a number, found {kind_of(value)}", key)
         if isinstance(value, str) and _DATE.match(value.strip()):
             raise SchemaViolation(f"`{value}` is a date (YAML reads it as a timestamp), not a number", key,
                                   hint="write the time in seconds, e.g. 60")
@@ -458,20 +456,20 @@ def check(value: Any, spec: Any, key: str, number: Callable[[str, str], float]) 
         if value is None and spec.nullable:
             return None
         if isinstance(value, bool) or not isinstance(value, int):
-            raise SchemaViolation(f"expected an integer, found {_kind(value)}", key)
+            raise SchemaViolation(f"expected an integer, found {kind_of(value)}", key)
         if spec.minimum is not None and value < spec.minimum:
             raise SchemaViolation(f"must be >= {spec.minimum}, got {value}", key)
         return value
     if isinstance(spec, Boolean):
         if not isinstance(value, bool):
-            raise SchemaViolation(f"expected true or false, found {_kind(value)}", key)
+            raise SchemaViolation(f"expected true or false, found {kind_of(value)}", key)
         return value
     if isinstance(spec, String):
         if not isinstance(value, str):
             hint = None
             if isinstance(value, (list, dict)):
                 hint = "YAML reads [...] and {...} as a list or mapping: put the text in quotes"
-            raise SchemaViolation(f"expected a string, found {_kind(value)}", key, hint=hint)
+            raise SchemaViolation(f"expected a string, found {kind_of(value)}", key, hint=hint)
         import re
 
         if spec.identifier and not re.match(_IDENT, value):
@@ -482,14 +480,14 @@ def check(value: Any, spec: Any, key: str, number: Callable[[str, str], float]) 
     if isinstance(spec, Expression):
         if isinstance(value, bool) or not isinstance(value, (str, int, float)):
             raise SchemaViolation(f"expected an expression (a string such as \"-x1 + x2\") or a number, "
-                                  f"found {_kind(value)}", key)
+                                  f"found {kind_of(value)}", key)
         return value
     if isinstance(spec, AnyValue):
         check_plain_numbers(value, key)
         return value
     if isinstance(spec, Seq):
         if not isinstance(value, list):
-            raise SchemaViolation(f"expected a list, found {_kind(value)}", key)
+            raise SchemaViolation(f"expected a list, found {kind_of(value)}", key)
         if spec.min_items is not None and len(value) < spec.min_items:
             raise SchemaViolation(f"expected at least {spec.min_items} entries, found {len(value)}", key)
         if spec.max_items is not None and len(value) > spec.max_items:
@@ -497,7 +495,7 @@ def check(value: Any, spec: Any, key: str, number: Callable[[str, str], float]) 
         return [check(v, spec.item, child_path(key, i), number) for i, v in enumerate(value)]
     if isinstance(spec, MapOf):
         if not isinstance(value, dict):
-            raise SchemaViolation(f"expected a mapping (name: value), found {_kind(value)}", key)
+            raise SchemaViolation(f"expected a mapping (name: value), found {kind_of(value)}", key)
         import re
 
         out = {}
@@ -517,12 +515,12 @@ def check(value: Any, spec: Any, key: str, number: Callable[[str, str], float]) 
         if cands:
             return check(value, cands[0], key, number)
         kinds = " or ".join(sorted({o.label for o in spec.options}))
-        raise SchemaViolation(f"expected {kinds}, found {_kind(value)}", key)
+        raise SchemaViolation(f"expected {kinds}, found {kind_of(value)}", key)
     if isinstance(spec, Record):
         return _check_record(value, spec, key, number)
     if isinstance(spec, Variants):
         if not isinstance(value, dict):
-            raise SchemaViolation(f"expected a mapping, found {_kind(value)}", key)
+            raise SchemaViolation(f"expected a mapping, found {kind_of(value)}", key)
         if spec.by is not None:
             if spec.by not in value:
                 raise SchemaViolation(f"missing key `{spec.by}` (one of: {', '.join(spec.forms)})", key)
@@ -547,10 +545,8 @@ def check(value: Any, spec: Any, key: str, number: Callable[[str, str], float]) 
 
 
 def _check_record(value: Any, spec: Record, key: str, number) -> dict:
-    from .yamlsafe import child_path
-
     if not isinstance(value, dict):
-        raise SchemaViolation(f"expected a mapping, found {_kind(value)}", key)
+        raise SchemaViolation(f"expected a mapping, found {kind_of(value)}", key)
     for k in value:
         if k not in spec.fields:
             hint = _suggest(k, spec.fields) or ("valid keys: " + ", ".join(spec.fields))

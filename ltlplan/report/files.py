@@ -32,11 +32,15 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from ..errors import LtlplanError
+from ..logic.printing import formula_text
+from .atomic import atomic_write_bytes, atomic_write_text, to_jsonable
+from . import plots as figures
+from .summary import report_dict
+from .trace import write_trace_csv
 
 __all__ = ["OutputWriter", "write_outputs", "write_plan_outputs", "atomic_write_text",
            "atomic_write_bytes", "to_jsonable", "default_out_dir", "OutputFolderError",
@@ -81,92 +85,6 @@ def refuse_inputs_as_outputs(outputs, inputs, *, what: str = "output") -> None:
             if i is not None and o is not None and _same_file(Path(o), Path(i)):
                 raise OutputFolderError(f"the {what} {o} is the input {i}: it would be overwritten; "
                                         "write the output elsewhere")
-
-
-def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600: give the mode open() would give
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
-def _umask() -> int:
-    """The process's umask (read by setting it and putting it back)."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` via a temporary file and a rename."""
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def to_jsonable(obj: Any) -> Any:
-    """Plain JSON values from numpy scalars/arrays, sets, tuples, dataclass-free containers.
-
-    Non-finite floats become None (JSON has no NaN/inf).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> to_jsonable({"a": np.float64(1.5), "b": frozenset({"p2", "p1"}), "c": float("inf")})
-    {'a': 1.5, 'b': ['p1', 'p2'], 'c': None}
-    """
-    import math
-
-    import numpy as np
-
-    if obj is None or isinstance(obj, (bool, str)):
-        return obj
-    if isinstance(obj, (int, np.integer)) and not isinstance(obj, bool):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, dict) or hasattr(obj, "items"):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (set, frozenset)):
-        return sorted((to_jsonable(v) for v in obj), key=lambda v: str(v))
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    return formula_text(obj)
-
-
-def formula_text(obj: Any) -> str:
-    """A formula (guard) as the text of the formula syntax (``!a``, as in ``plan.json``), anything
-    else as ``str``.
-
-    Examples
-    --------
-    >>> from ltlplan.logic.parser import parse
-    >>> formula_text(parse("!a & b"))
-    '!a & b'
-    """
-    try:
-        from ..logic.syntax import Formula
-    except ImportError:  # pragma: no cover
-        return str(obj)
-    if isinstance(obj, Formula):
-        from ..logic.printing import to_string
-
-        return to_string(obj)
-    return str(obj)
 
 
 def _dump(obj: Any) -> str:
@@ -400,9 +318,6 @@ class OutputWriter:
 
     def write(self, result, *, plots: bool = True) -> dict[str, str]:
         """Write everything for ``result``; ``report.json`` last.  Returns name -> description."""
-        from .summary import report_dict
-        from .trace import write_trace_csv
-
         out = self.out
         out.mkdir(parents=True, exist_ok=True)
         written: dict[str, str] = {}
@@ -416,10 +331,8 @@ class OutputWriter:
         _automaton_files(result.safe, "safe_automaton", out, written, problems)
         self.written.update(written)
         if plots:
-            from .plots import write_plots
-
             try:
-                drawn = write_plots(result, out, problems)
+                drawn = figures.write_plots(result, out, problems)
             except Exception as exc:  # noqa: BLE001 - plots are extras; report the problem
                 drawn = {}
                 problems.append(f"plots not drawn: {type(exc).__name__}: {exc}")

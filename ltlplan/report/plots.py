@@ -27,14 +27,16 @@ from __future__ import annotations
 
 import logging
 import math
-import shutil
 import warnings
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Mapping
 
 import numpy as np
 
-from ..execute.stats import goal_distance, goal_predicate
+from ..results.stats import goal_distance, goal_predicate
+from .automaton_plot import plot_automaton
+from .figures import COLORS, SAFE_COLOR, figure, polygon_2d, save_figure, section_2d
+from .map_plot import draw_workspace
 
 _log = logging.getLogger("ltlplan.report")
 
@@ -50,72 +52,7 @@ PLOT_FILES = {
     "map.png": "workspace map: obstacles, cells, regions, planned route, trajectory",
 }
 
-_COLORS = ["tab:blue", "tab:orange", "tab:purple", "tab:red", "tab:brown", "tab:cyan",
-           "tab:pink", "tab:olive", "tab:gray"]
-_SAFE = "tab:green"
-
-
-def _figure(w: float, h: float):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    # fixed margins: constrained/tight layout would cost an extra draw per figure
-    fig = Figure(figsize=(w, h), dpi=110)
-    FigureCanvasAgg(fig)
-    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.1, top=0.9, hspace=0.42, wspace=0.22)
-    return fig
-
-
-def _save(fig, path: Path) -> None:
-    import io
-
-    from .files import atomic_write_bytes
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    atomic_write_bytes(path, buf.getvalue())
-
-
-def polygon_2d(A, lower, upper) -> np.ndarray | None:
-    """Vertices (V, 2), counter-clockwise, of ``{y in R^2 : lower <= A y <= upper}``; None if empty.
-
-    ``A`` has shape (k, 2).
-    """
-    A = np.asarray(A, float)
-    lo = np.asarray(lower, float)
-    hi = np.asarray(upper, float)
-    # half-planes  a y <= b
-    H = np.vstack([A, -A])
-    b = np.concatenate([hi, -lo])
-    pts = []
-    for i in range(len(H)):
-        for j in range(i + 1, len(H)):
-            M = np.array([H[i], H[j]])
-            if abs(np.linalg.det(M)) < 1e-12:
-                continue
-            y = np.linalg.solve(M, [b[i], b[j]])
-            if np.all(H @ y <= b + 1e-9 * (1 + np.abs(b))):
-                pts.append(y)
-    if len(pts) < 3:
-        return None
-    P = np.unique(np.round(np.array(pts), 12), axis=0)
-    c = P.mean(axis=0)
-    ang = np.arctan2(P[:, 1] - c[1], P[:, 0] - c[0])
-    return P[np.argsort(ang)]
-
-
-def _section(poly, dims=(0, 1)) -> np.ndarray | None:
-    """The polygon of ``poly`` in the plane of states ``dims`` if its rows separate; else None."""
-    if poly is None:
-        return None
-    A = np.asarray(poly.A, float)
-    others = [j for j in range(A.shape[1]) if j not in dims]
-    on_plane = np.any(A[:, list(dims)] != 0, axis=1)
-    mixed = on_plane & (np.any(A[:, others] != 0, axis=1) if others else False)
-    if np.any(mixed) or not np.any(on_plane):
-        return None
-    return polygon_2d(A[on_plane][:, list(dims)], np.asarray(poly.lower)[on_plane],
-                      np.asarray(poly.upper)[on_plane])
+_COLORS, _SAFE = COLORS, SAFE_COLOR
 
 
 #: most samples of a run drawn (min/max per bucket of every column kept, so peaks stay
@@ -272,7 +209,7 @@ def plot_states(result):
     n = len(names)
     segs = _segments(result)
     rows = max(n, 1)
-    fig = _figure(12, max(4.5, 1.9 * rows))
+    fig = figure(12, max(4.5, 1.9 * rows))
     gs = fig.add_gridspec(rows, 2, width_ratios=[1.05, 1.4])
     if n >= 2:
         ax = fig.add_subplot(gs[:, 0])
@@ -281,7 +218,7 @@ def plot_states(result):
         span = np.maximum(hi - lo, 1e-3)
         view_lo, view_hi = lo - 0.15 * span, hi + 0.15 * span
         S = _safe_set(result)
-        poly = _section(S) if S is not None else None
+        poly = section_2d(S) if S is not None else None
         note = ""
         if poly is not None:
             ax.fill(poly[:, 0], poly[:, 1], color="tab:green", alpha=0.07, zorder=0)
@@ -296,7 +233,7 @@ def plot_states(result):
         for name, reg in m.regions.items():
             if S is not None and reg is S:
                 continue
-            pg = _section(reg)
+            pg = section_2d(reg)
             if pg is not None:
                 ax.plot(*np.vstack([pg, pg[:1]]).T, color="0.4", lw=0.8, ls="--")
                 ax.annotate(name, pg.mean(axis=0), color="0.3", fontsize=8, ha="center")
@@ -366,7 +303,7 @@ def plot_tracking_error(result):
     m = result.mission
     names = list(m.system.state_names)
     segs = _segments(result)
-    fig = _figure(10, 6)
+    fig = figure(10, 6)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     last_eps = None
     partial = False
@@ -430,7 +367,7 @@ def plot_control(result):
     inputs = list(m.system.input_names)
     segs = _segments(result)
     lam = result.input_bound
-    fig = _figure(10, 8)
+    fig = figure(10, 8)
     ax1, ax2, ax3 = fig.subplots(3, 1)
     for k, s in enumerate(segs):
         for j in range(s.u.shape[1]):
@@ -556,7 +493,7 @@ def plot_critic(result, known_weights=None):
     import matplotlib
 
     segs = [s for s in _segments(result) if s.critic_history is not None and s.critic_t is not None]
-    fig = _figure(10, 8.5)
+    fig = figure(10, 8.5)
     ax, ax2, ax3 = fig.subplots(3, 1, sharex=True)
     if known_weights is None:
         ctrl = getattr(getattr(result, "mission", None), "controller", None)
@@ -609,303 +546,11 @@ def plot_critic(result, known_weights=None):
     return fig
 
 
-def _layered_layout(G, start) -> dict:
-    """Nodes in columns: topological generations when the graph without self-loops is acyclic
-    (co-safe DFAs usually are), else the BFS distance from ``start``; spread vertically."""
-    import networkx as nx
-
-    H = nx.DiGraph()
-    H.add_nodes_from(G.nodes)
-    H.add_edges_from((u, v) for u, v in G.edges if u != v)
-    layer: dict = {}
-    if nx.is_directed_acyclic_graph(H):
-        for d, gen in enumerate(nx.topological_generations(H)):
-            for v in gen:
-                layer[v] = d
-    else:
-        dist = nx.single_source_shortest_path_length(H, start) if start in H else {}
-        far = max(dist.values(), default=0) + 1
-        layer = {v: dist.get(v, far) for v in G.nodes}
-    layers: dict[int, list] = {}
-    for v in G.nodes:
-        layers.setdefault(layer[v], []).append(v)
-    pos = {}
-    for d, vs in layers.items():
-        vs = sorted(vs, key=lambda v: (0, v, "") if isinstance(v, int) else (1, 0, str(v)))
-        for i, v in enumerate(vs):
-            pos[v] = (1.3 * float(d), 1.2 * ((len(vs) - 1) / 2.0 - i))
-    return pos
-
-
-def _automaton_dot(automaton, visited_edges: list, planned_edges: set, accept_fill: str) -> str:
-    """DOT text of the automaton with the taken edges red (numbered) and the planned ones blue."""
-    import json
-
-    order: dict[tuple, list[int]] = {}
-    for k, e in enumerate(visited_edges):
-        order.setdefault(tuple(e), []).append(k + 1)
-    accepting = set(automaton.accepting)
-    lines = ["digraph automaton {", "  rankdir=LR; bgcolor=white; nodesep=0.35; ranksep=0.6;",
-             '  node [shape=circle, fontname="Helvetica", fontsize=11, width=0.45, fixedsize=true];',
-             '  edge [fontname="Helvetica", fontsize=9, arrowsize=0.7];',
-             '  init [shape=point, width=0.06, label=""];', f"  init -> {automaton.initial};"]
-    for q in automaton.states:
-        attrs = []
-        if q in accepting:
-            attrs += ["shape=doublecircle", "style=filled", f'fillcolor="{accept_fill}"']
-        elif _is_sink(automaton, q):
-            attrs += ["style=filled", 'fillcolor="#f6d5d5"']
-        lines.append(f'  {q} [label="{q}"{", " if attrs else ""}{", ".join(attrs)}];')
-    for u, v, _guard in automaton.edges():
-        label = automaton.label(u, v)
-        attrs = [f"label={json.dumps(label, ensure_ascii=False)}"]
-        if (u, v) in order:
-            attrs[0] = f"label={json.dumps(label + '  [' + ','.join(map(str, order[(u, v)])) + ']', ensure_ascii=False)}"
-            attrs += ['color="#d62728"', 'fontcolor="#d62728"', "penwidth=2.4"]
-        elif (u, v) in planned_edges:
-            attrs += ['color="#1f77b4"', 'fontcolor="#1f77b4"', "penwidth=1.6"]
-        else:
-            attrs += ['color="#8c8c8c"', 'fontcolor="#595959"']
-        lines.append(f"  {u} -> {v} [{', '.join(attrs)}];")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
-
-
-#: the built-in layout writes every guard up to this many edges, else only highlighted ones
-BUILTIN_LABELLED_EDGES = 16
-
-#: automata up to this many states are drawn by Graphviz when ``dot`` is on PATH
-GRAPHVIZ_MAX_STATES = 200
-
-
-def _graphviz_image(dot_text: str):
-    """The PNG that Graphviz's ``dot`` renders from ``dot_text`` (an RGBA array), or None."""
-    import io
-    import shutil
-    import subprocess
-
-    exe = shutil.which("dot")
-    if exe is None:
-        return None
-    try:
-        out = subprocess.run([exe, "-Tpng", "-Gdpi=160"], input=dot_text.encode("utf-8"),
-                             capture_output=True, timeout=30, check=True).stdout
-        import matplotlib.image as mpimg
-
-        return mpimg.imread(io.BytesIO(out), format="png")
-    except Exception as exc:  # noqa: BLE001 - a broken Graphviz falls back to our layout
-        _log.info("Graphviz's dot failed (%s); drawing the automaton with the built-in layout",
-                  exc)
-        return None
-
-
-def _draw_automaton(ax, automaton, visited_edges: list, planned_edges: set, title: str,
-                    accept_fill: str = "#d8f0d8") -> None:
-    n = getattr(automaton, "num_states", None)
-    if n is None:
-        n = len(list(getattr(automaton, "states", ())))
-    if n <= GRAPHVIZ_MAX_STATES and shutil.which("dot") is not None:
-        try:
-            dot_text = _automaton_dot(automaton, visited_edges, planned_edges, accept_fill)
-        except Exception as exc:  # noqa: BLE001 - an automaton-like object without the methods
-            _log.info("no DOT text for the automaton (%s); using the built-in layout", exc)
-            dot_text = None
-        img = _graphviz_image(dot_text) if dot_text is not None else None
-        if img is not None:
-            ax.imshow(img, interpolation="lanczos")
-            ax.set_axis_off()
-            ax.set_title(title + "\n(drawn by Graphviz)", fontsize=9)
-            return
-    _draw_builtin(ax, automaton, visited_edges, planned_edges, title, accept_fill)
-
-
-def _draw_builtin(ax, automaton, visited_edges: list, planned_edges: set, title: str,
-                  accept_fill: str = "#d8f0d8") -> None:
-    import networkx as nx
-    from matplotlib.patches import FancyArrowPatch
-
-    G = automaton.to_networkx()
-    pos = _layered_layout(G, automaton.initial)
-    accepting = set(automaton.accepting)
-    order: dict[tuple, list[int]] = {}
-    for k, e in enumerate(visited_edges):
-        order.setdefault(e, []).append(k + 1)
-    extent: list[tuple[float, float]] = []
-    # many edges: only the taken and planned ones keep their guard (the others are faint; every
-    # guard is in automaton.hoa / automaton.dot and in `ltlplan translate`)
-    busy = G.number_of_edges() > BUILTIN_LABELLED_EDGES
-    for (u, v, data) in G.edges(data=True):
-        label = str(data.get("label", data.get("guard", "")))
-        taken = (u, v) in order
-        planned = (u, v) in planned_edges
-        color = "tab:red" if taken else ("tab:blue" if planned else ("0.75" if busy else "0.55"))
-        lw = 2.4 if taken else (1.6 if planned else (0.6 if busy else 0.9))
-        if busy and not (taken or planned):
-            label = ""
-        if u == v:
-            x, y = pos[u]
-            loop = FancyArrowPatch((x - 0.1, y + 0.13), (x + 0.1, y + 0.13),
-                                   connectionstyle="arc3,rad=-1.8", arrowstyle="-|>",
-                                   mutation_scale=10, color=color, lw=lw)
-            ax.add_patch(loop)
-            if label:
-                ax.text(x, y + 0.42, label, fontsize=7, ha="center", color=color)
-            extent.append((x, y + 0.5))
-            continue
-        (x1, y1), (x2, y2) = pos[u], pos[v]
-        dx, dy = x2 - x1, y2 - y1
-        gap = int(round(abs(dx) / 1.3))
-        if gap >= 2:  # skip edges bend away from the nodes in between (else alternate sides)
-            lo_x, hi_x = min(x1, x2), max(x1, x2)
-            mids = [p[1] for p in pos.values() if lo_x + 0.1 < p[0] < hi_x - 0.1]
-            between = [p for p in pos.values() if lo_x + 0.1 < p[0] < hi_x - 0.1]
-            clear = all(abs(py - (y1 + dy * (px - x1) / dx)) > 0.4 for px, py in between)
-            line_y = (y1 + y2) / 2
-            straight = clear and bool(between)
-            if straight:
-                up = False
-            elif mids and abs(np.mean(mids) - line_y) > 1e-9:
-                up = np.mean(mids) < line_y  # nodes below the chord: bend upwards
-            else:
-                up = int(round(x1 / 1.3)) % 2 == 1
-            # apex offset in y is -rad*dx/2: upwards needs rad*dx < 0
-            rad = (0.22 + 0.08 * (gap - 2)) * (-1 if up else 1) * (1 if dx > 0 else -1)
-            if straight:  # the chord passes between the nodes: keep it (nearly) straight
-                rad = 0.02
-        else:
-            rad = 0.25 if G.has_edge(v, u) else 0.08
-        arrow = FancyArrowPatch(pos[u], pos[v], connectionstyle=f"arc3,rad={rad}", arrowstyle="-|>",
-                                mutation_scale=12, color=color, lw=lw, shrinkA=14, shrinkB=14)
-        ax.add_patch(arrow)
-        # apex of the quadratic Bezier curve of arc3 (equal aspect: data ~ display units)
-        mx, my = (x1 + x2) / 2 + 0.5 * rad * dy, (y1 + y2) / 2 - 0.5 * rad * dx
-        if gap >= 2 and abs(rad) < 0.05:  # label a straight skip edge near its start
-            mx, my = x1 + 0.3 * dx, y1 + 0.3 * dy
-        extent.append((mx, my))
-        txt = label + (f"  [{','.join(map(str, order[(u, v)]))}]" if taken else "")
-        if txt:
-            ax.text(mx, my, txt, fontsize=7, ha="center", va="center", color=color,
-                    bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
-    sinks_rej = {q for q in G.nodes if q not in accepting and _is_sink(automaton, q)}
-    for q, (x, y) in pos.items():
-        fc = accept_fill if q in accepting else ("#f6d5d5" if q in sinks_rej else "white")
-        ax.plot(x, y, "o", ms=26, mfc=fc, mec="k", mew=1.2)
-        if q in accepting:
-            ax.plot(x, y, "o", ms=20, mfc="none", mec="k", mew=1.0)
-        ax.text(x, y, str(q), ha="center", va="center", fontsize=8)
-    x0, y0 = pos[automaton.initial]
-    ax.annotate("", xy=(x0 - 0.12, y0), xytext=(x0 - 0.45, y0),
-                arrowprops=dict(arrowstyle="-|>", color="k"))
-    pts = list(pos.values()) + extent
-    xs = [p[0] for p in pts]
-    ys = [p[1] for p in pts]
-    ax.set_xlim(min(xs) - 0.7, max(xs) + 0.7)
-    ax.set_ylim(min(ys) - 0.5, max(ys) + 0.6)
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_axis_off()
-    if busy:
-        title += f"\n({G.number_of_edges()} edges: guards shown on the taken and planned ones)"
-    ax.set_title(title, fontsize=9)
-
-
-def _is_sink(automaton, q) -> bool:
-    try:
-        return bool(automaton.is_sink(q))
-    except Exception:  # noqa: BLE001
-        return False
-
-
-def plot_automaton(result):
-    """The co-safe automaton (and the safe one) with the edges taken (red, numbered in order)
-    and the planned ones (blue)."""
-    panels = [("cosafe", result.cosafe)] + ([("safe", result.safe)] if result.safe is not None else [])
-    fig = _figure(6.5 * len(panels), 4.8)
-    axes = fig.subplots(1, len(panels))
-    axes = np.atleast_1d(axes)
-    planned: set = set()
-    plans = ([result.plan] if result.plan is not None else []) + [r.plan for r in result.replans]
-    for p in plans:
-        for s in getattr(p, "stages", ()):
-            planned.add((s.source, s.target))
-    for ax, (which, aut) in zip(axes, panels):
-        visited = []
-        for st in result.steps:
-            pair = st.cosafe if which == "cosafe" else st.safe
-            if pair is not None and pair[0] != pair[1]:
-                visited.append(tuple(pair))
-        if which == "cosafe":
-            title = ("co-safe automaton (good prefixes; green: accepting, red fill: rejecting sink)"
-                     "\nred: edges taken [order], blue: planned")
-        else:
-            title = ("safe automaton (bad prefixes; red fill: accepting = violated)"
-                     "\nred: edges taken [order]")
-        _draw_automaton(ax, aut, visited, planned if which == "cosafe" else set(), title,
-                        accept_fill="#d8f0d8" if which == "cosafe" else "#f6d5d5")
-    return fig
-
-
-def draw_workspace(ax, ws, *, cells: bool = True, regions: bool = True,
-                   order: tuple[int, int] = (0, 1), zorder: float = 1.0) -> None:
-    """Draw a workspace on ``ax``: its bounds, the obstacles (dark) with their clearance (light,
-    dashed), optionally the convex cells and the region polygons.
-
-    Used by ``map.png`` and by the campaign's satisfaction map.  ``order`` says which workspace
-    coordinate is on the horizontal axis: ``(0, 1)`` (``ws.state_names`` as x, y) or ``(1, 0)``.
-
-    Examples
-    --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> import matplotlib.pyplot as plt
-    >>> from shapely.geometry import box
-    >>> from ltlplan.workspace import Workspace
-    >>> ws = Workspace.from_geometry((0, 1), ("px", "py"), (-5, 5, -5, 5), clearance=0.5,
-    ...                              obstacles={"wall": box(-1, -5, 1, 3)}, regions={})
-    >>> fig, ax = plt.subplots()
-    >>> draw_workspace(ax, ws)
-    >>> len(ax.patches) >= 3  # bounds, the inflated wall, the wall (and the cells)
-    True
-    >>> plt.close(fig)
-    """
-    o = list(order)
-
-    def xy(coords):
-        return np.asarray(coords)[:, :2][:, o]
-
-    xmin, xmax, ymin, ymax = ws.bounds
-    corners = np.array([(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)])
-    ax.add_patch(_mpl_polygon(corners[:, o], fill=False, edgecolor="black", linewidth=1.5,
-                              zorder=zorder))
-    if cells:
-        for c in ws.cells:
-            ax.add_patch(_mpl_polygon(xy(c.polygon.exterior.coords), fill=False,
-                                      edgecolor="#b0b0b0", linewidth=0.5, zorder=zorder))
-    for k, poly in ws.inflated.items():
-        ax.add_patch(_mpl_polygon(xy(poly.exterior.coords), facecolor="#e0e0e0",
-                                  edgecolor="#909090", linestyle="--", linewidth=0.8,
-                                  zorder=zorder))
-    for k, poly in ws.obstacles.items():
-        ax.add_patch(_mpl_polygon(xy(poly.exterior.coords), facecolor="#505050",
-                                  edgecolor="black", linewidth=0.8, zorder=zorder))
-    if not regions:
-        return
-    for i, (k, poly) in enumerate(sorted(ws.regions.items())):
-        if poly.is_empty or poly.area >= 0.999 * (xmax - xmin) * (ymax - ymin):
-            continue  # an arena as large as the bounds says nothing on the map
-        color = _COLORS[i % len(_COLORS)]
-        for g in getattr(poly, "geoms", [poly]):
-            ax.add_patch(_mpl_polygon(xy(g.exterior.coords), facecolor=color, alpha=0.25,
-                                      edgecolor=color, linewidth=1.0, zorder=zorder))
-        c = xy([poly.representative_point().coords[0]])[0]
-        ax.annotate(k, (c[0], c[1]), ha="center", va="center", fontsize=8, color=color,
-                    zorder=zorder)
-
-
 def plot_map(result):
     """The workspace map of a run (``map.png``); needs ``result.plan.workspace``."""
     plan = result.plan
     ws = plan.workspace
-    fig = _figure(8.0, 7.0)
+    fig = figure(8.0, 7.0)
     ax = fig.add_subplot(1, 1, 1)
     xmin, xmax, ymin, ymax = ws.bounds
     draw_workspace(ax, ws)
@@ -935,12 +580,6 @@ def plot_map(result):
     return fig
 
 
-def _mpl_polygon(coords, **kw):
-    from matplotlib.patches import Polygon as MplPolygon
-
-    return MplPolygon(np.asarray(coords)[:, :2], closed=True, **kw)
-
-
 def write_plots(result, out: Path, problems: list[str] | None = None) -> dict[str, str]:
     """Draw every figure into ``out``; a figure that fails is reported in ``problems``."""
     out = Path(out)
@@ -962,7 +601,7 @@ def write_plots(result, out: Path, problems: list[str] | None = None) -> dict[st
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 fig = fn(result)
-                _save(fig, out / name)
+                save_figure(fig, out / name)
             for w in caught:  # matplotlib's remarks go to the log, not raw to stderr
                 _log.debug("%s: %s: %s", name, w.category.__name__, w.message)
             written[name] = PLOT_FILES[name]

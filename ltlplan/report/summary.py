@@ -14,7 +14,9 @@ from __future__ import annotations
 import math
 from typing import Any, Sequence
 
-from .files import formula_text, to_jsonable
+from .. import __version__
+from ..logic.printing import formula_text
+from .atomic import to_jsonable
 
 __all__ = ["report_dict", "summary_table", "format_table", "stage_row"]
 
@@ -81,8 +83,6 @@ def report_dict(result) -> dict[str, Any]:
     times and the automaton states), ``replans``, ``violation``, ``warnings``, ``totals``,
     ``wall_time``.
     """
-    from .. import __version__
-
     m = result.mission
     stages = []
     for seg in result.segments:

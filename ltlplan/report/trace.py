@@ -26,7 +26,7 @@ from typing import IO
 
 import numpy as np
 
-from .files import atomic_write_text
+from .atomic import atomic_write_text
 
 __all__ = ["write_trace_csv", "read_trace_csv", "trace_columns", "STRING_COLUMNS"]
 

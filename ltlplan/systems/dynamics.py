@@ -36,7 +36,9 @@ from numpy.typing import ArrayLike
 import scipy.linalg
 from scipy.integrate import solve_ivp
 
+from .. import budget
 from ..errors import ControllerError
+from ._args import floats
 
 __all__ = ["ControlAffine", "Reference", "finite_difference_jacobian"]
 
@@ -294,8 +296,6 @@ class Reference:
     @classmethod
     def constant(cls, point: ArrayLike, *, name: str | None = None) -> "Reference":
         """A fixed point (regulation): ``h = 0``."""
-        from ._args import floats
-
         p = floats(point, "the point").reshape(-1)
         return cls.linear(np.zeros((p.size, p.size)), p, 0.0, name=name or "constant")
 
@@ -303,8 +303,6 @@ class Reference:
     def linear(cls, H: ArrayLike, z0: ArrayLike, t0: float = 0.0, *,
                name: str | None = None) -> "Reference":
         """``zdot = H z``, sampled exactly as ``expm(H (t - t0)) z0``."""
-        from ._args import floats
-
         Hc = np.atleast_2d(floats(H, "H")).copy()
         z = floats(z0, "z0").reshape(-1)
         if Hc.shape != (z.size, z.size):
@@ -347,21 +345,19 @@ class Reference:
 
     # ------------------------------------------------------------------ sampling
     def _solve(self, t_end: float):
-        from ..budget import REFERENCE_MAX_STEPS, check_wall
-
         calls = [0]
-        max_calls = 12 * REFERENCE_MAX_STEPS  # DOP853: 12 evaluations per step
+        max_calls = 12 * budget.REFERENCE_MAX_STEPS  # DOP853: 12 evaluations per step
 
         def rhs(t, z):
             calls[0] += 1
             if calls[0] > max_calls:
                 raise _ReferenceStop(
-                    f"reference {self.name!r} needs more than {REFERENCE_MAX_STEPS:,} solver steps to "
+                    f"reference {self.name!r} needs more than {budget.REFERENCE_MAX_STEPS:,} solver steps to "
                     f"integrate up to t = {t_end:.6g} s (it was at t = {t:.6g} s): it changes too fast to "
                     "follow (a huge angular speed or a stiff expression?); slow it down or shorten "
                     "simulation.horizon and the stage times")
             if calls[0] % 1000 == 0:
-                check_wall(f"the integration of reference {self.name!r}")
+                budget.check_wall(f"the integration of reference {self.name!r}")
             out = np.asarray(self._h(z), dtype=float)
             if not np.all(np.isfinite(out)):
                 raise _ReferenceStop(f"reference {self.name!r} is not finite at t = {t:.6g} s "
@@ -382,8 +378,6 @@ class Reference:
 
     def sample(self, t: float | np.ndarray) -> np.ndarray:
         """``z(t)`` at global time ``t``: scalar -> ``(n,)``, array ``(T,)`` -> ``(T, n)``."""
-        from ._args import floats
-
         ts = floats(t, "the sample times t")
         scalar = ts.ndim == 0
         ts = ts.reshape(-1)

@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import ControllerError
+from ._args import floats
 
 __all__ = ["Polytope"]
 
@@ -58,8 +59,6 @@ class Polytope:
 
     def __init__(self, A: ArrayLike, lower: ArrayLike, upper: ArrayLike,
                  *, names: Sequence[str] | None = None) -> None:
-        from ._args import floats
-
         mat = np.atleast_2d(np.array(floats(A, "polytope A"), dtype=float))
         lo = np.array(floats(lower, "polytope lower"), dtype=float).reshape(-1)
         hi = np.array(floats(upper, "polytope upper"), dtype=float).reshape(-1)
@@ -120,8 +119,6 @@ class Polytope:
 
     # ------------------------------------------------------------------ queries
     def _check_x(self, x: ArrayLike) -> np.ndarray:
-        from ._args import floats
-
         arr = floats(x, "the point x")
         if arr.shape[-1:] != (self.n,):
             raise ControllerError(f"polytope of dimension {self.n} given a point of shape {arr.shape}")

@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 
 from ltlplan.automata import translate  # noqa: E402
 from ltlplan.automata.families import coverage  # noqa: E402
-from ltlplan.report import plots  # noqa: E402
+from ltlplan.report import automaton_plot  # noqa: E402
 
 
 @pytest.fixture
@@ -40,7 +40,7 @@ def fake_dot(tmp_path, monkeypatch):
 def test_graphviz_draws_when_dot_is_on_path(fake_dot):
     a = translate("F p2 & (!p2 U p1)")
     fig, ax = plt.subplots()
-    plots._draw_automaton(ax, a, [(0, 2), (2, 3)], {(0, 2), (2, 3)}, "title")
+    automaton_plot.draw_automaton(ax, a, [(0, 2), (2, 3)], {(0, 2), (2, 3)}, "title")
     dot = fake_dot.read_text()
     assert dot.startswith("digraph automaton") and "doublecircle" in dot
     assert '0 -> 2 [label="p1 & !p2  [1]", color="#d62728"' in dot
@@ -59,7 +59,7 @@ def test_a_failing_dot_falls_back_to_the_builtin_layout(tmp_path, monkeypatch, c
     import logging
 
     with caplog.at_level(logging.INFO, logger="ltlplan.report"):
-        plots._draw_automaton(ax, translate("F p"), [], set(), "title")
+        automaton_plot.draw_automaton(ax, translate("F p"), [], set(), "title")
     assert not ax.get_images() and ax.patches  # arrows of the built-in layout
     assert any("dot failed" in r.getMessage() for r in caplog.records)
     plt.close(fig)
@@ -70,7 +70,7 @@ def test_builtin_layout_of_16_states_labels_only_the_highlighted_edges(monkeypat
     a = translate(coverage(4))
     assert a.num_states == 16
     fig, ax = plt.subplots()
-    plots._draw_automaton(ax, a, [(0, 1)], {(0, 1), (1, 5)}, "coverage 4")
+    automaton_plot.draw_automaton(ax, a, [(0, 1)], {(0, 1), (1, 5)}, "coverage 4")
     texts = [t.get_text() for t in ax.texts]
     labelled = [t for t in texts if "&" in t or t.startswith("p") or t.startswith("!")]
     assert len(labelled) == 2 and any(t.endswith("[1]") for t in labelled)
@@ -83,6 +83,6 @@ def test_builtin_layout_of_a_small_automaton_labels_every_edge(monkeypatch):
     monkeypatch.setenv("PATH", "")
     a = translate("F p2 & (!p2 U p1)")
     fig, ax = plt.subplots()
-    plots._draw_automaton(ax, a, [], set(), "small")
+    automaton_plot.draw_automaton(ax, a, [], set(), "small")
     assert sum(1 for t in ax.texts if t.get_text() and t.get_text() not in {str(q) for q in a.states}) == a.num_edges
     plt.close(fig)

@@ -362,7 +362,7 @@ MISSIONS = sorted((Path(__file__).resolve().parents[2] / "missions").glob("*.yam
 @pytest.mark.parametrize("path", MISSIONS, ids=[p.stem for p in MISSIONS])
 def test_missions_replayed_in_x_stay_inside(path):
     import ltlplan
-    from ltlplan.execute.runner import _build_controller
+    from ltlplan.execute.controllers import build_controller as _build_controller
 
     mission = ltlplan.load_mission(path)
     result = ltlplan.run(mission, plots=False)
@@ -385,7 +385,7 @@ def _check_hold(mission, seg):
     """The hold after acceptance: events at most 10 % of its solver steps (issue 10), and the
     state kept in the hold's set over the whole hold: the goal's tolerance on the states its
     tracking predicate names, or the goal region (checked here from the recorded states)."""
-    from ltlplan.execute.stats import goal_distance, goal_predicate
+    from ltlplan.results.stats import goal_distance, goal_predicate
 
     res = seg.result
     assert res.n_events <= 0.1 * res.n_steps, (res.event_times - seg.t0, res.event_rule, res.n_steps)

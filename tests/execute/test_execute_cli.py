@@ -70,14 +70,14 @@ def test_bad_input_exits_2(argv, tmp_path, capsys):
 
 
 def test_ctrl_c_exits_130_with_incomplete_report(tmp_path, monkeypatch, capsys):
-    real = ex._Monitor.__call__
+    real = ex.PredicateMonitor.__call__
 
     def interrupting(self, t, x):
         if t > 0.3:
             raise KeyboardInterrupt
         return real(self, t, x)
 
-    monkeypatch.setattr(ex._Monitor, "__call__", interrupting)
+    monkeypatch.setattr(ex.PredicateMonitor, "__call__", interrupting)
     path = str(HERE / "unreachable_second_target.yaml")
     code = main([path, "--out", str(tmp_path), "--no-plots"])
     assert code == 130

@@ -58,13 +58,21 @@ def _import_graph() -> nx.DiGraph:
     return g
 
 
-def test_report_imports_only_results_and_stats_of_execute():
+def test_report_imports_nothing_of_execute():
+    """The report reads results (:mod:`ltlplan.results`), never the runner's package."""
     g = _import_graph()
     for mod in g.nodes:
         if not mod.startswith("ltlplan.report"):
             continue
-        bad = [d for d in g.successors(mod) if d.startswith("ltlplan.execute")
-               and d not in ("ltlplan.execute", "ltlplan.execute.results", "ltlplan.execute.stats")]
+        bad = [d for d in g.successors(mod) if d.startswith("ltlplan.execute")]
+        assert not bad, f"{mod} imports {bad}"
+
+
+def test_results_import_neither_execute_nor_report_at_module_level():
+    g = _import_graph()
+    for mod in [n for n in g.nodes if n.startswith("ltlplan.results")]:
+        bad = [d for d in g.successors(mod) if d.startswith(("ltlplan.execute", "ltlplan.report"))
+               and not (mod == "ltlplan.results.records" and d in ("ltlplan.report", "ltlplan.report.summary"))]
         assert not bad, f"{mod} imports {bad}"
 
 
@@ -77,7 +85,7 @@ def test_no_cycle_between_execute_and_report():
 
 
 def test_importing_stats_does_not_load_the_runner():
-    code = ("import sys, ltlplan.execute.stats, ltlplan.report.plots; "
+    code = ("import sys, ltlplan.results.stats, ltlplan.report.plots; "
             "print('ltlplan.execute.runner' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
                          timeout=60)
@@ -93,5 +101,5 @@ def test_public_names_still_importable():
                                  apply_overrides, run, verdict_line)
 
     assert ltlplan.run is run and ltlplan.MissionResult is MissionResult
-    assert ex.Segment.__module__ == "ltlplan.execute.results"
-    assert ex.run.__module__ == "ltlplan.execute.runner"
+    assert ex.Segment.__module__ == "ltlplan.results.records"
+    assert ex.run.__module__ == "ltlplan.pipeline"

@@ -153,7 +153,8 @@ simulation: {stage_time: 2, total_time: 4, hold_time: 1}
 
 
 def test_a_target_the_input_cannot_reach_is_warned_about_at_the_start(tmp_path):
-    from ltlplan.execute.runner import _plan, _unreached_modes
+    from ltlplan.execute.diagnostics import unreached_modes as _unreached_modes
+    from ltlplan.execute.runner import _plan
 
     path = tmp_path / "zero_g.yaml"
     path.write_text(_ZERO_G)

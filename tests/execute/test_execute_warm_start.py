@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 
 from ltlplan.execute import run
-from ltlplan.execute.runner import _same_safe_set
+from ltlplan.execute.controllers import same_safe_set as _same_safe_set
 from ltlplan.systems import Polytope
 
 from execute_fixtures import dfa_visit_both, fake_planner, make_mission

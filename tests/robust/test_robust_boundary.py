@@ -52,7 +52,7 @@ def test_out_not_writable(tmp_path, capsys, monkeypatch, err_no, words):
 
 
 def test_disk_full_while_writing_the_outputs(tmp_path, capsys, monkeypatch):
-    import ltlplan.report.files as files
+    import ltlplan.report.atomic as files  # every output file is written through it
 
     real = files.atomic_write_bytes
     calls = []

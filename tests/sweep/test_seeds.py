@@ -18,7 +18,7 @@ import ltlplan
 from ltlplan.cli import main
 from ltlplan.control import base, get, register, seeded_params, takes_seed
 from ltlplan.execute import apply_overrides
-from ltlplan.execute.runner import _build_controller
+from ltlplan.execute.controllers import build_controller as _build_controller
 from ltlplan.mission.loader import load_mission_text
 
 ROOT = Path(__file__).resolve().parents[2]

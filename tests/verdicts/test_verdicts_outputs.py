@@ -164,7 +164,7 @@ def test_report_exit_code_agrees_on_errors(tmp_path, monkeypatch, capsys):
     def bug(*a, **k):
         raise RuntimeError("boom")
 
-    monkeypatch.setattr(runner, "_execute", bug)
+    monkeypatch.setattr(runner.Runner, "execute", bug)
     code = main(["run", str(m), "--out", str(out), "-q", "--no-plots"])
     rep = read_report(out)
     assert code == 3 == rep["exit_code"] and rep["reason"] == "internal-error"

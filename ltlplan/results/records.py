@@ -2,7 +2,7 @@
 
 Examples
 --------
->>> from ltlplan.execute.results import verdict_line
+>>> from ltlplan.results import verdict_line
 >>> verdict_line(True, "co-safe part accepted at t = 3.0 s")
 'SATISFIED: co-safe part accepted at t = 3.0 s'
 """
@@ -342,6 +342,7 @@ class MissionResult:
 
     def to_dict(self) -> dict[str, Any]:
         """The content of ``report.json`` (see :func:`ltlplan.report.summary.report_dict`)."""
+        # the one upward call: the report reads results, and this shortcut asks the report
         from ..report.summary import report_dict
 
         return report_dict(self)

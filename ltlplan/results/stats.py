@@ -12,18 +12,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from .results import Segment
+    from .records import Segment
 
-__all__ = ["goal_distance", "goal_predicate", "segment_stats"]
+__all__ = ["goal_distance", "goal_predicate", "segment_stats", "stage_goal", "stage_epsilon"]
 
 
-def _stage_goal(stage):
+def stage_goal(stage):
+    """The stage's goal predicate name (None for a move or a stay)."""
     return getattr(stage, "goal", None)
 
 
 def goal_predicate(stage, mission):
     """The tracking predicate the stage makes true (its goal, else one of its letter), or None."""
-    goal = _stage_goal(stage)
+    goal = stage_goal(stage)
     names = [goal] if isinstance(goal, str) else sorted(getattr(stage, "letter", ()) or ())
     for name in names:
         p = mission.predicates.get(name) if isinstance(name, str) else None
@@ -32,7 +33,8 @@ def goal_predicate(stage, mission):
     return None
 
 
-def _stage_epsilon(stage, mission) -> float | None:
+def stage_epsilon(stage, mission) -> float | None:
+    """The tolerance ``eps`` of the stage's tracking goal, or None."""
     p = goal_predicate(stage, mission)
     return None if p is None else float(p.epsilon)
 
@@ -92,7 +94,7 @@ def segment_stats(seg: Segment, mission) -> dict[str, Any]:
         "max_abs_u": _f(max_u),
         "final_tracking_error": float(err[-1]) if len(err) else None,
         "final_goal_distance": _last(goal_distance(seg, mission)),
-        "epsilon": _stage_epsilon(seg.stage, mission) if seg.stage is not None else None,
+        "epsilon": stage_epsilon(seg.stage, mission) if seg.stage is not None else None,
     }
 
 

@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
-
-import numpy as np
+from types import MappingProxyType
 from typing import Any, Mapping
 
+import numpy as np
+
+from ..control import available
 from ..errors import MissionError
+from . import schema as S
+from .loader import Builder, build_mission, controller_parameters
+from .overrides import apply_to_data, seed_overrides, split_key, state_keys
+from .yamlsafe import Document
 
 __all__ = ["apply_overrides"]
 
@@ -65,8 +71,6 @@ def apply_overrides(mission, overrides: Mapping[str, Any] | None = None, *, seed
         return mission
     source = getattr(mission, "source", None)
     if source is not None:  # loaded from a file: the overrides go through the file's checks
-        from ..mission.loader import build_mission
-
         return build_mission(source, mission.name, overrides=overrides, seed=seed)
     return _apply_to_settings(mission, dict(overrides or {}), seed)
 
@@ -74,13 +78,6 @@ def apply_overrides(mission, overrides: Mapping[str, Any] | None = None, *, seed
 def _apply_to_settings(mission, overrides: dict[str, Any], seed: int | None):
     """A mission built in code: only ``simulation.*`` and ``controller.*`` can change; they are
     checked against the file format's table and the controller's own checks."""
-    from types import MappingProxyType
-
-    from ..mission import schema as S
-    from ..mission.loader import _Builder, _controller_parameters
-    from ..mission.overrides import apply_to_data, seed_overrides, split_key, state_keys
-    from ..mission.yamlsafe import Document
-
     sim_now = {f.name: getattr(mission.simulation, f.name) for f in dataclasses.fields(mission.simulation)}
     data: dict[str, Any] = {"controller": {"name": mission.controller.name, "params": dict(mission.controller.params)},
             "simulation": dict(sim_now)}
@@ -95,8 +92,8 @@ def _apply_to_settings(mission, overrides: dict[str, Any], seed: int | None):
             raise MissionError(f"unknown setting {key!r}: a mission built in code can only change "
                                "simulation.<field>, controller.<...> and initial_state.<state>",
                                hint="write simulation.<field> or controller.params.<name>")
-    new, _notes = apply_to_data(data, items, controller_params=_controller_parameters)
-    builder = _Builder(Document(data=new), mission.name)
+    new, _notes = apply_to_data(data, items, controller_params=controller_parameters)
+    builder = Builder(Document(data=new), mission.name)
     builder.doc.overridden = {k: ("overrides", k, v) for k, v in items}
     try:
         sim = S.check(new["simulation"], S.SIMULATION, "simulation", builder.number)
@@ -107,11 +104,9 @@ def _apply_to_settings(mission, overrides: dict[str, Any], seed: int | None):
         ctrl = S.check(ctrl, S.CONTROLLER, "controller", builder.number)
     except S.SchemaViolation as v:
         raise builder.error(v.key, v.message, hint=v.hint) from None
-    if _controller_parameters(ctrl["name"]) is not None:
+    if controller_parameters(ctrl["name"]) is not None:
         controller = builder._controller(ctrl)
     elif ctrl["name"] != mission.controller.name:
-        from ..control import available
-
         raise MissionError(f"unknown controller `{ctrl['name']}`; available: {', '.join(available())}",
                            key="controller.name")
     else:  # a controller the registry does not know (tests' fakes): parameters as given
