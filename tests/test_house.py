@@ -90,3 +90,46 @@ def test_the_cli_is_a_package_on_top(measured):
                  if b.startswith("ltlplan.cli") and not a.startswith("ltlplan.cli")
                  and a not in ("ltlplan.__main__",)]
     assert offenders == []
+
+
+def _calls(path: Path, name: str) -> list[int]:
+    import ast
+
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    return [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Call)
+            and (getattr(n.func, "id", None) == name or getattr(n.func, "attr", None) == name)]
+
+
+def test_one_pipeline_composes_a_run():
+    """Only ``ltlplan/pipeline.py`` makes a :class:`Runner` (load -> plan -> execute -> report);
+    the command line and the campaigns' runs call :func:`ltlplan.pipeline.run`."""
+    makers = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "ltlplan").rglob("*.py")
+                    if _calls(p, "Runner"))
+    assert makers == ["ltlplan/pipeline.py"]
+    for user in ("ltlplan/cli/run.py", "ltlplan/campaign/task.py"):
+        text = (ROOT / user).read_text(encoding="utf-8")
+        assert "from ..pipeline import run" in text, user
+
+
+def test_no_module_function_changes_the_runner():
+    """The runner's fields change only in its own methods: no module-level function of
+    ``ltlplan.execute`` or the pipeline assigns to an attribute of an argument (37fa275 had
+    ``_execute(runner, ...)`` setting six of them)."""
+    import ast
+
+    offenders = []
+    for path in [*(ROOT / "ltlplan" / "execute").glob("*.py"), ROOT / "ltlplan" / "pipeline.py"]:
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for fn in tree.body:
+            if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            args = {a.arg for a in fn.args.args + fn.args.kwonlyargs}
+            for node in ast.walk(fn):
+                targets = node.targets if isinstance(node, ast.Assign) else \
+                    [node.target] if isinstance(node, (ast.AugAssign, ast.AnnAssign)) else []
+                flat = [e for t in targets for e in (t.elts if isinstance(t, ast.Tuple) else [t])]
+                for t in flat:
+                    if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name) \
+                            and t.value.id in args:
+                        offenders.append(f"{path.name}:{node.lineno} {fn.name} sets {t.value.id}.{t.attr}")
+    assert offenders == []
