@@ -555,6 +555,10 @@ def _from_doc(doc: dict) -> BuchiAutomaton:
     n, start, states, b = doc["n"], doc["starts"], doc["states"], doc["bdd"]
     if not start:
         raise HOAError("the automaton has no initial state (no Start: line)", line=1, column=1)
+    bad = [q for q in start if not 0 <= q < n]
+    if bad:
+        raise HOAError(f"the initial state {bad[0]} is out of range (States: {n})", line=1,
+                       column=1)
     aps = doc["aps"]
     order = sorted(range(len(aps)), key=lambda i: doc["level_of_ap"][i])
     atoms = tuple(aps[i] for i in order)

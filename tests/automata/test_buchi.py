@@ -318,6 +318,8 @@ State: 1
     ("HOA: v1\nStates: 1\nStart: 0 & 1\nAcceptance: 1 Inf(0)\n--BODY--\n--END--",
      "alternating"),
     ("HOA: v2\n", "version"),
+    ("HOA: v1\nStates: 0\nStart: 0\nAcceptance: 1 Inf(0)\n--BODY--\n--END--", "out of range"),
+    ("HOA: v1\nStates: 1\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0\n--END--", "no initial"),
 ])
 def test_hoa_errors(text, message):
     with pytest.raises(HOAError, match=message):
