@@ -16,6 +16,7 @@ def events():
     return mod
 
 
+@pytest.mark.slow
 def test_hold_model_error_samples_more_with_a_wrong_model_and_keeps_the_set(events):
     rows = events.hold_model_error_rows([0.0, 0.3], learn=5.0, hold=5.0, kinds=("gain",),
                                         situations=("paper example (circle, eps 0.6)",))
@@ -39,6 +40,7 @@ def test_wrong_prediction_changes_only_the_prediction(events):
     assert calls and wrong.patched == 0 and abs(sol.y[0, -1] - np.exp(-1.0)) < 1e-3
 
 
+@pytest.mark.slow
 def test_chatter_table_compares_the_sliding_hold_with_its_peers_in_one_run(events):
     (row,) = events.chatter_rows(starts=((0.3, 0.2),))
     off, on = row[False], row[True]

@@ -112,6 +112,7 @@ def setup(tmp_path_factory):
     ("-m", "converted_int", 130),
     ("-m", "pyrun_int", 130),
 ])
+@pytest.mark.slow
 def test_signals_end_the_command_with_their_exit_code(setup, launcher, fn, code):
     d, script, env = setup
     mission = d / f"{fn}.yaml"
@@ -126,6 +127,7 @@ def test_signals_end_the_command_with_their_exit_code(setup, launcher, fn, code)
         assert ("interrupted" if code == 130 else "terminated by signal 15") in p.stderr
 
 
+@pytest.mark.slow
 def test_a_swallowed_interrupt_still_ends_with_130(setup):
     """Cython's module set-up drops an exception raised inside it (a Ctrl-C while scipy is
     imported was lost and ``check`` went on to exit 0): the signal arrived, so 130."""

@@ -92,6 +92,7 @@ def test_the_pages_have_python_examples():
     assert {"api/index.md", "planning/automata.md", "campaigns.md"} <= pages
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("page, index, code", _python_blocks() if DOCS.exists() else [],
                          ids=lambda v: str(v) if not isinstance(v, str) or "\n" not in v else "code")
 def test_docs_python_example_runs(page, index, code, tmp_path):
@@ -229,6 +230,7 @@ def test_the_pages_show_commands_with_their_output():
     assert len(_command_blocks()) >= 3
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("page, command, output", _command_blocks() if DOCS.exists() else [])
 def test_a_command_on_a_page_prints_what_the_page_shows(page, command, output):
     import shlex
@@ -240,6 +242,7 @@ def test_a_command_on_a_page_prints_what_the_page_shows(page, command, output):
     assert printed == [line.rstrip() for line in output.splitlines()], f"docs/{page}: `{command}` prints otherwise"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", ["parse", "translate", "schema", "check", "plan", "run", "sweep"])
 def test_the_cli_page_documents_every_option(command):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}

@@ -21,7 +21,12 @@ def test_modules_found():
     assert "ltlplan.cli" in MODULES
 
 
-@pytest.mark.parametrize("name", MODULES)
+#: modules whose examples run controllers for seconds: the slow tier (tests/conftest.py)
+SLOW = {"ltlplan.control.actor_critic", "ltlplan.control.critic", "ltlplan.campaign.spec"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(m, marks=pytest.mark.slow) if m in SLOW else m
+                                  for m in MODULES])
 def test_doctests(name):
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE,

@@ -81,6 +81,7 @@ _PY311 = [  # (pattern, what) of Python 3.11+ features that break 3.10
 ]
 
 
+@pytest.mark.slow
 def test_no_python_311_only_features_in_the_package():
     # the suite is also run under Python 3.10 by hand (see the README); this catches
     # the usual 3.11-only syntax and names statically on every run
@@ -102,6 +103,7 @@ def test_the_checker_catches_311_features(tmp_path):
     assert any(p.search("from typing import Any, Self") for p, _ in _PY311)
 
 
+@pytest.mark.slow
 def test_every_subpackage_is_installed_and_every_import_is_a_dependency():
     # a subpackage missing from [tool.setuptools] packages is absent from the wheel (CI's install)
     import ast

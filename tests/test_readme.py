@@ -36,6 +36,7 @@ def test_readme_is_a_front_page_that_links_to_pages_that_exist():
     assert not missing, f"README.md links to files that are not in the repository: {missing}"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("index", range(len(_blocks("python")) if README.exists() else 0))
 def test_readme_python_example_runs(index, tmp_path):
     code = _blocks("python")[index]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 import os
 import stat
 import sys
@@ -65,6 +67,7 @@ def test_a_failing_dot_falls_back_to_the_builtin_layout(tmp_path, monkeypatch, c
     plt.close(fig)
 
 
+@pytest.mark.slow
 def test_builtin_layout_of_16_states_labels_only_the_highlighted_edges(monkeypatch):
     monkeypatch.setenv("PATH", "")  # no Graphviz
     a = translate(coverage(4))

@@ -248,6 +248,7 @@ def _lasso_verdicts(delta, acc, q0: int) -> set[bool]:
     return out
 
 
+@pytest.mark.slow
 def test_negated_sets_by_brute_force_over_lassos():
     """The good (bad) prefixes read from HOA are the words after which every (no)
     continuation is accepted, the continuations checked as lassos with the semantics of

@@ -94,6 +94,7 @@ def test_no_import_cycles_in_automata_even_lazy_ones():
     assert graph and _cycle(graph) is None, _cycle(graph)
 
 
+@pytest.mark.slow
 def test_no_import_cycles_at_import_time():
     packages = sorted({str(p.parent.relative_to(ROOT)) for p in ROOT.rglob("*.py")})
     graph = _graph(*packages, lazy=False)

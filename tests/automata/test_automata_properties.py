@@ -17,6 +17,8 @@ language: a product breadth-first search per pair of states).
 
 from __future__ import annotations
 
+import pytest
+
 from collections import deque
 from itertools import combinations, product
 
@@ -26,9 +28,10 @@ from ltlplan.automata import translate
 from ltlplan.logic.semantics import holds_lasso, holds_ltlf
 from ltlplan.logic.syntax import (Always, Atom, Eventually, Next, Not, Release, StrongRelease,
                                   Until, WeakUntil, and_, or_)
+from tiers import examples
 
 ATOMS = ("a", "b", "c", "d")
-SETTINGS = settings(max_examples=70, deadline=None, derandomize=True)
+SETTINGS = settings(max_examples=examples(70), deadline=None, derandomize=True)
 
 
 @st.composite
@@ -110,6 +113,7 @@ def check_word(f, a, w, want: bool):
         assert holds_lasso(f, w + u, v) is (not want), (w, u, v)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(sized(safe=False), st.lists(words, min_size=1, max_size=3))
 def test_good_prefixes_match_semantics(f, ws):
@@ -124,6 +128,7 @@ def test_good_prefixes_match_semantics(f, ws):
                 assert a.accepts(w + [x])
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(sized(safe=True), st.lists(words, min_size=1, max_size=3))
 def test_bad_prefixes_match_semantics(f, ws):
@@ -179,13 +184,15 @@ def check_complete_and_minimal(a):
     assert reach == set(a.states)
 
 
-@settings(max_examples=40, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(40), deadline=None, derandomize=True)
 @given(sized(safe=False))
 def test_random_cosafe_complete_and_minimal(f):
     check_complete_and_minimal(translate(f))
 
 
-@settings(max_examples=25, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(25), deadline=None, derandomize=True)
 @given(sized(safe=True))
 def test_random_safe_complete_and_minimal(f):
     check_complete_and_minimal(translate(f, prefixes="bad"))
@@ -203,6 +210,7 @@ FAMILIES = [
 ]
 
 
+@pytest.mark.slow
 def test_families_complete_and_minimal():
     for text in FAMILIES:
         check_complete_and_minimal(translate(text))
@@ -220,7 +228,8 @@ def test_fixpoint_acceptance_beyond_informative():
     assert b.accepts([{"q"}]) and not b.accepts([set()])
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(60), deadline=None, derandomize=True)
 @given(sized(safe=False))
 def test_shortcuts_do_not_change_the_minimal_automaton(f):
     # The minimal DFA (with its canonical numbering) is unique, so the construction's

@@ -117,6 +117,7 @@ def test_syntax_error_from_string():
         translate("F (")
 
 
+@pytest.mark.slow
 def test_state_limit_fails_cleanly():
     with pytest.raises(AutomatonTooLargeError) as e:
         translate(coverage(30), max_states=1000)
@@ -205,6 +206,7 @@ def test_letters_must_be_sets_not_strings():
     assert a.accepts([("p1",)])
 
 
+@pytest.mark.slow
 def test_many_atoms_small_automata():
     big_and = " & ".join(f"p{i}" for i in range(1, 25))
     big_or = " | ".join(f"q{i}" for i in range(1, 25))
@@ -220,6 +222,7 @@ def test_many_atoms_small_automata():
     assert translate(strict(64)).num_states == 66
 
 
+@pytest.mark.slow
 def test_a_sequenced_visit_of_1000_waypoints_translates():
     # F(p1 & F(p2 & ... F p1000)): depth 1,999; bench/translate.py has the timing
     a = translate(sequenced(1000))

@@ -17,6 +17,7 @@ from ltlplan.logic.printing import to_string
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent.parent / "logic"))
 from logic_strategies import SEM_ATOMS, formulas, lassos  # noqa: E402
+from tiers import examples  # noqa: E402
 
 HC = list(HealthCheck)
 WORDS = st.lists(lassos, min_size=8, max_size=8)
@@ -32,13 +33,15 @@ def _check_language(f, words, state_based):
 
 
 # -- the language: the automaton accepts u v^omega iff the reference semantics says it holds ---
-@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=HC)
+@pytest.mark.slow
+@settings(max_examples=examples(150), deadline=None, derandomize=True, suppress_health_check=HC)
 @given(formulas(SEM_ATOMS, max_leaves=9), WORDS)
 def test_state_based_language(f, words):
     _check_language(f, words, True)
 
 
-@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=HC)
+@pytest.mark.slow
+@settings(max_examples=examples(150), deadline=None, derandomize=True, suppress_health_check=HC)
 @given(formulas(SEM_ATOMS, max_leaves=9), WORDS)
 def test_generalized_language_and_degeneralized(f, words):
     a = _check_language(f, words, False)
@@ -49,7 +52,7 @@ def test_generalized_language_and_degeneralized(f, words):
 
 
 @pytest.mark.slow
-@settings(max_examples=500, deadline=None, derandomize=True, suppress_health_check=HC)
+@settings(max_examples=examples(500), deadline=None, derandomize=True, suppress_health_check=HC)
 @given(formulas(SEM_ATOMS, max_leaves=14), WORDS, st.booleans())
 def test_language_large(f, words, state_based):
     """4,000 formula/word pairs on larger formulas (about 25 s)."""
@@ -79,7 +82,8 @@ def _recurrence_formulas():
     return st.recursive(leaves, extend, max_leaves=7)
 
 
-@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=HC)
+@pytest.mark.slow
+@settings(max_examples=examples(150), deadline=None, derandomize=True, suppress_health_check=HC)
 @given(_recurrence_formulas(), st.lists(lassos, min_size=20, max_size=20))
 def test_recurrence_rewrites_and_language(f, words):
     """The rewrites of G F / F G / X keep the meaning, and so does the automaton."""
@@ -205,6 +209,7 @@ def test_ten_recurrences_under_a_second():
     assert not b.accepts_lasso([], [{f"p{i}" for i in range(9)}])
 
 
+@pytest.mark.slow
 def test_limits_and_bad_arguments():
     with pytest.raises(AutomatonTooLargeError) as e:
         translate_buchi(" & ".join(f"F p{i}" for i in range(8)), max_states=10)
@@ -238,7 +243,8 @@ def test_hoa_headers():
     assert "acc-name: all\nAcceptance: 0 t\n" in s
 
 
-@settings(max_examples=80, deadline=None, derandomize=True, suppress_health_check=HC)
+@pytest.mark.slow
+@settings(max_examples=examples(80), deadline=None, derandomize=True, suppress_health_check=HC)
 @given(formulas(SEM_ATOMS, max_leaves=8), st.booleans(), WORDS)
 def test_hoa_round_trip(f, state_based, words):
     a = translate_buchi(f, state_based=state_based)
@@ -333,6 +339,7 @@ def _chain(n: int) -> str:
             f"--BODY--\n{body}\n--END--\n")
 
 
+@pytest.mark.slow
 def test_from_hoa_is_linear():
     times = []
     for n in (3_000, 12_000):

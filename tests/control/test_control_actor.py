@@ -42,6 +42,7 @@ def policy_gap(ctrl: BarrierActorCritic) -> float:
     return float(np.abs(ua - ug).max() / np.abs(ug - ud).max())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sampling", ["continuous", "event"])
 def test_the_actor_follows_the_critic_and_lags_without_the_pull(sampling):
     moved = learned(sampling)
@@ -58,6 +59,7 @@ def test_the_actor_follows_the_critic_and_lags_without_the_pull(sampling):
     assert policy_gap(lag) > 0.05
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sampling", ["continuous", "event"])
 def test_a_linear_actor_is_pulled_towards_the_least_squares_fit_of_the_critics_policy(sampling):
     # a linear feedback cannot equal the greedy policy (the barrier map is not linear), so the

@@ -9,11 +9,13 @@ from ltlplan.control.barrier import (BarrierTransform, Polytope, TransformedDyna
                                      barrier_dq, barrier_inv, barrier_inv_dy)
 from ltlplan.errors import ControllerError
 from ltlplan.systems import ControlAffine, Reference, get_model
+from tiers import examples
 
 bounds = st.tuples(st.floats(-50, -0.01), st.floats(0.01, 50))
 
 
-@settings(max_examples=200, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(200), deadline=None, derandomize=True)
 @given(bounds, st.floats(0, 1), st.sampled_from([0.0, 1e-9, 1e-6, 0.5]))
 def test_inverse_roundtrip_including_near_bounds(cC, frac, near):
     c, C = cC
@@ -37,7 +39,8 @@ def test_inverse_formula_matches_paper_sinh_form():
     np.testing.assert_allclose(barrier_inv_dy(y, c, C), dpaper, rtol=1e-10)
 
 
-@settings(max_examples=100, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(100), deadline=None, derandomize=True)
 @given(bounds, st.floats(0.001, 0.999))
 def test_derivatives_by_finite_differences(cC, frac):
     c, C = cC

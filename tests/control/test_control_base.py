@@ -109,6 +109,7 @@ def test_builtin_controllers_follow_the_protocol():
         assert all(p.kind is inspect.Parameter.KEYWORD_ONLY for p in inspect.signature(cls).parameters.values())
 
 
+@pytest.mark.slow
 def test_learning_result_shapes():
     prob = _problem(box=30.0)
     ctrl = control.get("barrier-actor-critic")(Q=800.0)

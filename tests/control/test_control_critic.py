@@ -45,6 +45,7 @@ def vl_learn(duration, **kw):
 
 
 # ---------------------------------------------------------------- 1. VL2010 from random and zero weights
+@pytest.mark.slow
 @pytest.mark.parametrize("init, seed", [("zero", 0)] + [("random", s) for s in range(5)])
 def test_vl2010_learns_from_random_and_zero_weights_without_probing(init, seed):
     """No exploration at all: the extrapolated Bellman errors replace persistence of excitation.
@@ -73,6 +74,7 @@ def test_vl2010_gradient_law_from_random_weights_without_probing_is_far_off():
     assert not res.converged
 
 
+@pytest.mark.slow
 def test_extrapolation_least_squares_law_alone_reaches_the_wrong_root_from_zero():
     """The RLS law of controller-math.md section 8 evaluates the actor's policy (policy iteration):
     from zero weights on this open-loop unstable plant it converges to the anti-stabilising
@@ -82,6 +84,7 @@ def test_extrapolation_least_squares_law_alone_reaches_the_wrong_root_from_zero(
     assert res.critic_weights[2] < 0.5 and np.abs(res.critic_weights - [0.5, 0.0, 1.0]).max() > 0.3
 
 
+@pytest.mark.slow
 def test_rls_phase_after_value_iteration_keeps_the_answer():
     """Value iteration for 5 s, then the least-squares (RLS) law of section 8: still the answer."""
     ctrl, res = vl_learn(20.0, init="random", seed=3, exploration=None, extrapolation={"vi_time": 5.0})
@@ -101,6 +104,7 @@ def _lin3(critic_law, duration, seed=0):
     return float(np.linalg.norm(Pl - P) / np.linalg.norm(P)), res
 
 
+@pytest.mark.slow
 def test_vl2010_linear_3_state_from_random_weights_matches_care():
     """Measured: 1e-11 relative after 60 s from random weights (no exploration)."""
     for seed in (0, 1):
@@ -109,6 +113,7 @@ def test_vl2010_linear_3_state_from_random_weights_matches_care():
         assert res.converged
 
 
+@pytest.mark.slow
 def test_vl2010_linear_3_state_gradient_law_without_probing_is_far_off():
     err, _ = _lin3("gradient", 60.0)
     assert err > 0.2
@@ -126,6 +131,7 @@ def _hold(tracking):
     return ctrl, res, dep
 
 
+@pytest.mark.slow
 def test_feedforward_holds_a_target_that_needs_a_holding_input():
     """(-1.5, -1.5) needs u = -0.728: with feedforward the deployed policy settles on it
     (measured 0.002), within the bound; tracking="auto" picks feedforward here."""
@@ -142,6 +148,7 @@ def test_feedforward_holds_a_target_that_needs_a_holding_input():
     np.testing.assert_allclose(ctrl.policy(dep.t[-1], dep.x[-1]), dep.u[-1], atol=0.02)
 
 
+@pytest.mark.slow
 def test_paper_tracking_keeps_an_offset_on_the_same_target():
     """The same run with the cost on the whole input: a steady offset remains (measured 0.19)."""
     _, _, dep = _hold("paper")
@@ -188,6 +195,7 @@ def test_extrapolation_points_and_radius_reported():
 
 
 # ---------------------------------------------------------------- 5. diagnostics in report.json and critic.png
+@pytest.mark.slow
 def test_learning_diagnostics_reach_the_report_and_the_plot():
     from ltlplan.report.summary import _learning_diagnostics
 
@@ -208,6 +216,7 @@ def _regulate(init, backup, duration, seed=0, **kw):
     return ctrl, ctrl.learn(prob, np.array([1.0, -1.0]), duration)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1])
 def test_simplex_backup_keeps_random_init_safe_while_the_critic_learns(seed):
     """With the LQR backup applied until the learned actor is certified, the run stays inside; the
@@ -235,6 +244,7 @@ def test_simplex_backup_keeps_random_init_safe_while_the_critic_learns(seed):
     assert dep.stop_reason == "duration" and dep.tracking_error[-1] < 0.05
 
 
+@pytest.mark.slow
 def test_paper_example_from_random_weights_is_satisfied_with_the_backup():
     """missions/paper_example.yaml with init: random (two seeds here; bench/simplex.py runs 0-9):
     satisfied with the default backup, a safety violation without it."""
@@ -252,6 +262,7 @@ def test_paper_example_from_random_weights_is_satisfied_with_the_backup():
 
 
 # ---------------------------------------------------------------- 7. a known answer from the mission
+@pytest.mark.slow
 def test_known_weights_from_the_mission_are_drawn_in_critic_png(tmp_path):
     """controller.params.known_weights (basis label -> value) reaches critic.png (dashed, per segment
     whose basis has the label); bad values are exit 2 with file:line:column."""
@@ -314,6 +325,7 @@ def test_extrapolation_is_the_default_and_evaluates_the_actor_from_the_lqr_warm_
     assert any("critic: value iteration (rate 1)" in n for n in res.notes)
 
 
+@pytest.mark.slow
 def test_policy_iteration_from_lqr_stays_bounded_where_value_iteration_diverges():
     """From init lqr on the saturating hold the default law stays bounded and its Bellman-error RMS
     over the points falls (measured 0.67 -> 0.13 relative in 40 s, no exploration); the old default
@@ -330,6 +342,7 @@ def test_policy_iteration_from_lqr_stays_bounded_where_value_iteration_diverges(
         _saturating_hold(40.0, exploration=None, extrapolation={"vi_rate": 1.0})
 
 
+@pytest.mark.slow
 def test_residual_safeguard_keeps_value_iteration_bounded_from_every_start():
     """vi_margin (Baird's residual algorithm): on the saturating hold, value iteration from lqr and
     zero weights ends at the same weights with a relative Bellman RMS below 0.15 (measured 0.098
@@ -348,6 +361,7 @@ def test_residual_safeguard_keeps_value_iteration_bounded_from_every_start():
     assert np.abs(F - F[0]).max() < 0.01 * np.abs(F[0]).max()
 
 
+@pytest.mark.slow
 def test_bounded_gain_keeps_the_evaluated_value_positive_after_the_state_settles():
     """Policy iteration on the feedforward hold: once the state sits on the reference the points
     excite some directions little; with gain_max 1e8 the gain winds up there and the e_x1^2 weight

@@ -30,6 +30,7 @@ def _vl(exploration):
     return ctrl, res
 
 
+@pytest.mark.slow
 def test_vamvoudakis_lewis_known_weights_and_policy():
     ctrl, res = _vl(dict(amplitude=5.0, until=24.0))
     assert res.basis_labels == ("e_x1^2", "e_x1*e_x2", "e_x2^2")
@@ -92,6 +93,7 @@ def _lq_case(A, B, H, gamma, duration, amp, alpha, z0=1.0, actor_rate=0.5):
     return P_learned, Pfull, ctrl, res
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, alpha", [("2-state", 400.0), ("3-state", 400.0), ("3-state, 3 inputs", 100.0)])
 def test_lq_regulation_matches_care(name, alpha):
     A, B = (SYSTEMS["3-state"][0], np.eye(3)) if name == "3-state, 3 inputs" else SYSTEMS[name]
@@ -99,6 +101,7 @@ def test_lq_regulation_matches_care(name, alpha):
     assert np.linalg.norm(Pl - Pt) <= 0.02 * np.linalg.norm(Pt)
 
 
+@pytest.mark.slow
 def test_lq_tracking_2_state_matches_discounted_augmented_care():
     """Tracking a circle z' = H z: the whole augmented P within 2%."""
     A, B = SYSTEMS["2-state"]
@@ -121,6 +124,7 @@ def _rel(Pl, Pt, rows, cols):
     return np.linalg.norm(Pl[ix] - Pt[ix]) / np.linalg.norm(Pt[ix])
 
 
+@pytest.mark.slow
 def test_lq_tracking_3_state_matches_discounted_augmented_care():
     """3 states, 3 inputs, mixed-mode exosystem: the whole augmented P within 2%.
 
@@ -145,6 +149,7 @@ def test_lq_tracking_3_state_matches_discounted_augmented_care():
     assert _rel(Pl, Pt, e, e) <= 0.02
 
 
+@pytest.mark.slow
 def test_lq_tracking_3_state_without_exploration_is_far_off():
     """The same run without probing noise: the policy rows stay about 30% off (measured 32%)."""
     Pl, Pt, _, _ = _lq_case(A3_TRACK, B3_TRACK, H3_TRACK, 1.0, 350.0, 0.0, 60.0, z0=Z0_3_TRACK)
@@ -152,6 +157,7 @@ def test_lq_tracking_3_state_without_exploration_is_far_off():
 
 
 # ---------------------------------------------------------------- 3. safety
+@pytest.mark.slow
 def test_tight_box_aggressive_exploration_never_leaves():
     box = Polytope.box([-0.62, -0.62], [0.62, 0.62])
     prob = TrackingProblem(get_model("paper"), Reference.linear(CIRCLE, [0.0, 0.5]), box)
@@ -169,6 +175,7 @@ def test_tight_box_aggressive_exploration_never_leaves():
     assert box.margin(res.z).min() < 0.13
 
 
+@pytest.mark.slow
 def test_drift_into_a_face_is_a_reported_safety_violation():
     # xdot = 1 + u with |u| < 0.1: no admissible input keeps the state inside
     drift = ControlAffine(lambda x: np.ones_like(x), lambda x: np.ones(x.shape + (1,)), ["x"], ["u"])
@@ -197,6 +204,7 @@ def paper_learned():
     return prob, ctrl, res
 
 
+@pytest.mark.slow
 def test_paper_example_learning_run(paper_learned):
     prob, ctrl, res = paper_learned
     assert res.min_safety_margin > 0 and res.max_abs_u < ctrl.input_bound
@@ -208,6 +216,7 @@ def test_paper_example_learning_run(paper_learned):
     assert set(res.t[jumps]) <= set(res.event_times)
 
 
+@pytest.mark.slow
 def test_paper_example_intermittent_vs_continuous(paper_learned):
     prob, ctrl, res = paper_learned
     ev = ctrl.run(prob, res.x_final, 60.0, t0=res.t_final)
@@ -218,6 +227,7 @@ def test_paper_example_intermittent_vs_continuous(paper_learned):
     assert ev.tracking_error.max() < 1.0  # bounded (not -> 0)
 
 
+@pytest.mark.slow
 def test_event_times_are_located_on_the_trigger_surface(paper_learned):
     prob, ctrl, res = paper_learned
     ctrl.trigger = "lipschitz"  # the static rule (the model rule: tests/control/test_control_trigger.py)
@@ -279,6 +289,7 @@ def test_dH_du_vanishes_at_the_policy(lam):
 
 
 # ---------------------------------------------------------------- 6. monitor, warm start, baseline
+@pytest.mark.slow
 def test_monitor_stops_and_warm_start_notes():
     prob = TrackingProblem(get_model("paper"), Reference.linear(CIRCLE, [0.0, 0.5]),
                            Polytope.box([-30, -30], [30, 30]))

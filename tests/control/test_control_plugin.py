@@ -84,6 +84,7 @@ def test_wrong_shapes_are_controller_errors(kw, what):
         LearningResult(**kw)
 
 
+@pytest.mark.slow
 def test_a_plugin_controller_runs_a_mission_without_critic_png_or_warnings(plugin, plugin_mission,
                                                                           tmp_path, capfd):
     from ltlplan.cli import main

@@ -170,6 +170,7 @@ def _realised_slopes(ctrl, prob, res):
 _SLOPE_CASES = [(p, i, "reference") for p in PLANTS for i in ("lqr", "random")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("plant,init,hold", _SLOPE_CASES + [("van-der-pol", "lqr", "state")])
 def test_realised_policy_slope_never_exceeds_L(plant, init, hold):
     prob, x0, kw = PLANTS[plant]()
@@ -295,6 +296,7 @@ def _check_replay(ctrl, prob, res, t0, learning, tol):
     return float(P.margin(x).min())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("plant,amplitude", [("van-der-pol", 100.0), ("double-integrator", 40.0),
                                              ("paper", 12.0)])
 def test_replay_in_x_stays_inside_with_strong_exploration(plant, amplitude):
@@ -309,6 +311,7 @@ def test_replay_in_x_stays_inside_with_strong_exploration(plant, amplitude):
     _check_replay(ctrl, prob, run, res.t_final, False, tol=5e-2)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_verdict_agrees_with_the_plain_coordinates(seed):
     """Exploration far beyond the input bound on the paper's plant (its drift beats the input
@@ -344,6 +347,7 @@ def test_safeguard_brakes_a_row_the_input_does_not_reach_directly():
     _check_replay(ctrl, prob, res, 0.0, False, tol=1e-3)
 
 
+@pytest.mark.slow
 def test_replay_reproduces_a_violation_outside():
     # infeasible: xdot = 1 + u, |u| < 0.1; the controller reports the face, the replay crosses it
     drift = ControlAffine(lambda x: np.ones_like(x), lambda x: np.ones(x.shape + (1,)), ["x"], ["u"])
@@ -359,6 +363,7 @@ def test_replay_reproduces_a_violation_outside():
 MISSIONS = sorted((Path(__file__).resolve().parents[2] / "missions").glob("*.yaml"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", MISSIONS, ids=[p.stem for p in MISSIONS])
 def test_missions_replayed_in_x_stay_inside(path):
     import ltlplan
@@ -437,6 +442,7 @@ def test_reference_outside_the_safe_set_is_refused_by_the_planner(tmp_path, caps
     assert "trajectory out leaves its safety set (safe_box)" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_reference_at_the_face_ends_as_a_reported_safety_violation(tmp_path, capsys):
     import json
 
@@ -493,6 +499,7 @@ def _model_slacks(ctrl, prob, res):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("plant", ["paper", "van-der-pol"])
 def test_model_rule_keeps_the_excess_cost_rate_and_fires_on_its_surface(plant):
     """A learned policy deployed with the model rule: on every interval, at every recorded point,
@@ -545,6 +552,7 @@ def test_excess_cost_rate_is_the_bregman_divergence_to_full_precision():
             assert abs(naive - D) > 0.1 * D
 
 
+@pytest.mark.slow
 def test_model_rule_does_not_chase_the_tail_of_an_exactly_tracked_reference():
     """A pendulum tracking a sinusoid it can follow exactly (feedforward): the error falls to
     the solver's tolerance, where the relative rule's budget and ``D_R`` are both noise; the
@@ -606,6 +614,7 @@ def _sinusoid():
                             Polytope.box([-2, -2], [2, 2])), np.array([0.3, 0.0]))
 
 
+@pytest.mark.slow
 def test_reference_hold_needs_far_fewer_samples_on_a_moving_reference():
     """The same learned policy with the two holds: holding the whole sample (u_d(z_k) and
     [e_k; z_k]) makes the trigger chase the moving reference (the stale feedforward is an
@@ -640,6 +649,7 @@ def test_hold_is_checked():
         BarrierActorCritic(hold="zoh").check_params()
 
 
+@pytest.mark.slow
 def test_dynamic_trigger_with_large_theta_is_the_static_rule():
     prob, x0, kw = PLANTS["paper"]()
     # the policy learned with the paper's gradient law (the default until critic_law became
@@ -656,6 +666,7 @@ def test_dynamic_trigger_with_large_theta_is_the_static_rule():
     assert dyn.stop_reason == "duration" and dyn.min_inter_event_time > ctrl.min_dwell
 
 
+@pytest.mark.slow
 def test_practical_floor_stops_sampling_inside_a_fraction_of_the_tolerance():
     """With the stage tolerance eps, a plant at its reference stops being sampled once
     ||e_s|| is inside the practical ellipsoid, and stays within a fraction of eps; without the
@@ -710,6 +721,7 @@ def _paper_circle(learn=10.0):
     return prob, x0, ctrl
 
 
+@pytest.mark.slow
 def test_zone_does_not_chatter_where_the_open_loop_is_unstable():
     """The paper's plant on its circle (open loop unstable there) with a tolerance: the zone was
     entered at its boundary and left 1 ms later (73 events, 10 inter-event times under 10 ms,
@@ -735,6 +747,7 @@ def _hold_margin(res, prob, spec):
     return m
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hold", ["reference", "state"])
 def test_predicted_hold_keeps_the_state_in_its_set_with_one_sample(hold):
     """The model-based hold (Lunze & Lehmann 2010): from the sample, the model's closed loop
@@ -758,6 +771,7 @@ def test_predicted_hold_keeps_the_state_in_its_set_with_one_sample(hold):
     assert ctrl.run(prob, run0.x_final, 3.0, t0=run0.t_final).n_events > 5
 
 
+@pytest.mark.slow
 def test_predicted_hold_samples_again_when_the_plant_leaves_the_prediction(monkeypatch):
     """A model that is wrong (an extra drift of 0.01 per second in x1's barrier coordinate, about
     0.15 per second in x1): the measured state leaves the tube around the prediction, an event
@@ -780,6 +794,7 @@ def test_predicted_hold_samples_again_when_the_plant_leaves_the_prediction(monke
     assert _hold_margin(res, prob, spec).min() > 0
 
 
+@pytest.mark.slow
 def test_predicted_hold_keeps_a_region():
     """A region goal (the double integrator coasting into a box): the hold's set is the box."""
     from ltlplan.control import PredictedHold
@@ -841,6 +856,7 @@ def test_run_with_warm_start_deploys_the_lqr_warm_start_without_learning():
         BarrierActorCritic(**kw).run(prob, x0, 1.0)
 
 
+@pytest.mark.slow
 def test_sliding_hold_ends_the_chatter_of_a_nearly_bang_bang_policy():
     """The paper's Q = 800 in a hexagon of half-width 2.5 (README "Events that chatter"): with
     ``sliding_hold=False`` the held bound overshoots the policy's switching surface at every

@@ -141,6 +141,7 @@ simulation: {stage_time: 10, total_time: 20, hold_time: 2, horizon: 20}
 """
 
 
+@pytest.mark.slow
 def test_a_reference_next_to_a_face_is_held(tmp_path):
     """A double integrator holding p = 0.999 in |p|, |v| <= 1 (no braking room at the centre's
     gain: with warm_start_at: centre it reaches the face at 1.27 s, the check of the verdict in

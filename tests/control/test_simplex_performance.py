@@ -79,6 +79,7 @@ CIRCLE = (TrackingProblem(two_input(), Reference.linear([[0, 1.0], [-1.0, 0]], [
                           Polytope.box([-3, -3], [3, 3])), np.array([0.3, 0.3]))
 
 
+@pytest.mark.slow
 def test_a_certified_but_costlier_learned_actor_is_not_deployed():
     """The 2-input circle (default settings, init lqr, 40 s): the learned actor passes the Bellman
     certificate but costs more than the warm start (measured +5.8 %); without the performance
@@ -107,6 +108,7 @@ def test_a_certified_but_costlier_learned_actor_is_not_deployed():
     assert not np.allclose(new.actor_weights_, new.deployed_weights_)
 
 
+@pytest.mark.slow
 def test_a_cheaper_learned_actor_is_still_deployed():
     """Where learning helps it still does: the pendulum (damping 0.2) held at theta = 2 with the LQR
     linearised at the box centre (issue 9's case in bench/controller_costs.py: far from the
@@ -124,6 +126,7 @@ def test_a_cheaper_learned_actor_is_still_deployed():
     assert cost(prob, ctrl, x0, ctrl.deployed_weights_) < 0.95 * cost(prob, warm, x0, warm.actor_weights_)
 
 
+@pytest.mark.slow
 def test_rollout_cost_matches_solve_ivp_on_the_model():
     """The engine's batched RK4 cost of a policy against solve_ivp of the same closed loop in the
     same (barrier) coordinates."""

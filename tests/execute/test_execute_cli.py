@@ -19,6 +19,7 @@ HERE = Path(__file__).parent / "missions"
 QUICK = str(HERE / "replan_start_satisfies_second.yaml")
 
 
+@pytest.mark.slow
 def test_json_prints_the_report(tmp_path, capsys):
     code = main([QUICK, "--out", str(tmp_path), "--json", "--no-plots"])
     cap = capsys.readouterr()
@@ -28,6 +29,7 @@ def test_json_prints_the_report(tmp_path, capsys):
     assert "SATISFIED" in cap.err  # the table and verdict went to stderr
 
 
+@pytest.mark.slow
 def test_table_and_verdict_on_stdout(tmp_path, capsys):
     code = main(["run", QUICK, "--out", str(tmp_path), "--no-plots"])
     out = capsys.readouterr().out
@@ -37,6 +39,7 @@ def test_table_and_verdict_on_stdout(tmp_path, capsys):
     assert not list(tmp_path.glob("*.png"))
 
 
+@pytest.mark.slow
 def test_quiet_prints_the_verdict_only(tmp_path, capsys):
     code = main([QUICK, "--out", str(tmp_path), "--quiet", "--no-plots"])
     out = capsys.readouterr().out

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 import ast
 import subprocess
 import sys
@@ -58,6 +60,7 @@ def _import_graph() -> nx.DiGraph:
     return g
 
 
+@pytest.mark.slow
 def test_report_imports_nothing_of_execute():
     """The report reads results (:mod:`ltlplan.results`), never the runner's package."""
     g = _import_graph()
@@ -76,6 +79,7 @@ def test_results_import_neither_execute_nor_report_at_module_level():
         assert not bad, f"{mod} imports {bad}"
 
 
+@pytest.mark.slow
 def test_no_cycle_between_execute_and_report():
     g = _import_graph()
     sub = g.subgraph([n for n in g.nodes if n.startswith(("ltlplan.execute", "ltlplan.report"))])

@@ -57,6 +57,7 @@ def test_unreachable_second_target_times_out(tmp_path):
     assert rep["stages"][0]["outcome"] == "reached"
 
 
+@pytest.mark.slow
 def test_reference_crossing_avoid_set_is_a_violation(tmp_path):
     code, rep, out = _run("reference_crosses_avoid", tmp_path)
     assert code == 1 and rep["reason"] == "violation"
@@ -80,6 +81,7 @@ def test_reference_crossing_avoid_set_is_a_violation(tmp_path):
     assert (out / "control.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_face_of_a_planned_corridor_is_not_reported_as_a_region_violation(tmp_path):
     """A workspace stage's safe set is a corridor the planner made (rows `cell edge i`) plus
     the other rows of the kept regions; reaching a corridor face must not say that the kept
@@ -111,6 +113,7 @@ def test_a_hold_from_acceptance_deploys_the_warm_start_with_the_model_based_hold
     assert hold["min_safety_margin"] > 0
 
 
+@pytest.mark.slow
 def test_a_chattering_held_input_is_reported_and_a_lower_q_removes_it(tmp_path):
     """Issue 10 on a set outside missions/: the paper's Q = 800 in a hexagon of half-width 2.5
     gives a nearly bang-bang policy whose held input chatters (events on most solver steps);
@@ -133,6 +136,7 @@ def test_a_chattering_held_input_is_reported_and_a_lower_q_removes_it(tmp_path):
     assert s10["events"] < 0.5 * s10["solver_steps"] and s10["events"] < 0.25 * stage["events"]
 
 
+@pytest.mark.slow
 def test_a_hold_whose_goal_the_policy_cannot_keep_is_certified_on_the_safe_set(tmp_path):
     """The hold after acceptance on a reference the plant cannot follow within eps: the model's
     prediction (the policy's own closed loop) leaves eps, so the goal's tolerance cannot be
@@ -164,6 +168,7 @@ def test_a_hold_whose_goal_the_policy_cannot_keep_is_certified_on_the_safe_set(t
     assert worst(out) <= worst(tmp_path / "peer") + 1e-9
 
 
+@pytest.mark.slow
 def test_a_model_that_overflows_ends_as_a_diverged_controller_not_an_internal_error(tmp_path):
     code, rep, out = _run("overflowing_drift", tmp_path, "--no-plots")
     assert code == 1 and rep["exit_code"] == 1 and rep["satisfied"] is False

@@ -19,6 +19,7 @@ def order_p1_then_p2(q):
     return {0: [(0, 1, "p1"), (1, 3, "p2")], 1: [(1, 3, "p2")], 2: [(2, 3, "p1")]}[q]
 
 
+@pytest.mark.slow
 def test_two_stages_satisfied(fake_env, tmp_path):
     m = make_mission([(1.0, 0.0), (1.0, 1.0)])
     fake_env.use(m, dfa_visit_both(), None, order_p1_then_p2)
@@ -87,6 +88,7 @@ def test_initial_letter_replans(fake_env):
     assert res.segments[0].stage.goal == "p1"
 
 
+@pytest.mark.slow
 def test_cosafe_rejecting_sink_is_a_violation(fake_env, tmp_path):
     # !p2 U p1: z2 lies on the way to z1, so p2 becomes true first
     m = make_mission([(2.0, 0.0), (1.0, 0.0)], cosafe_text="F p2 & (!p2 U p1)")

@@ -64,6 +64,7 @@ def _replay_hold(mission, trace):
     return dev, np.array(xs)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,region", [("probe_first_order", "range"),
                                          ("probe_chain3", "limits"), ("probe_vdp", "box")])
 def test_new_plant_with_defaults_is_satisfied_and_holds_its_goal(tmp_path, name, region):
@@ -84,6 +85,7 @@ def test_new_plant_with_defaults_is_satisfied_and_holds_its_goal(tmp_path, name,
 # gravity restores), not at the reference theta = 2 (where it destabilises): the feedback was too
 # weak there (closed-loop eigenvalue +0.30) and the policy drifted 0.70 off in a 20 s hold, to
 # the face theta = 4 with seeds 3-5.  Fixed: warm_start_at: reference (the default).
+@pytest.mark.slow
 def test_pendulum_holds_an_angle_past_horizontal(tmp_path):
     code, rep, _ = _run("probe_pendulum", tmp_path)
     assert code == 0 and rep["satisfied"] is True
@@ -91,6 +93,7 @@ def test_pendulum_holds_an_angle_past_horizontal(tmp_path):
     assert hold["final_goal_distance"] <= hold["epsilon"]
 
 
+@pytest.mark.slow
 def test_a_target_that_needs_more_than_the_input_bound_says_so_in_the_timeout(tmp_path):
     """The verdict of a stage that cannot be held names the input and the bound (it said only
     "did not reach its goal within 30 s; final distance 0.127")."""
@@ -116,6 +119,7 @@ def test_a_reachable_target_gets_no_input_bound_hint(tmp_path):
 # exactly 0).  Fixed in CriticEngine._model (identity rows pass through).
 
 
+@pytest.mark.slow
 def test_unicycle_with_a_free_heading_runs_without_an_internal_error(tmp_path):
     out = tmp_path / "uni"
     code = main(["run", str(HERE / "probe_unicycle.yaml"), "--out", str(out), "--quiet",
@@ -123,6 +127,7 @@ def test_unicycle_with_a_free_heading_runs_without_an_internal_error(tmp_path):
     assert code in (0, 1)
 
 
+@pytest.mark.slow
 def test_free_velocity_states_leave_the_extrapolation_points_usable(tmp_path):
     code, rep, _ = _run("probe_di_free", tmp_path)
     diag = rep["stages"][0]["learning_diagnostics"]
@@ -152,6 +157,7 @@ simulation: {stage_time: 2, total_time: 4, hold_time: 1}
 """
 
 
+@pytest.mark.slow
 def test_a_target_the_input_cannot_reach_is_warned_about_at_the_start(tmp_path):
     from ltlplan.execute.diagnostics import unreached_modes as _unreached_modes
     from ltlplan.execute.runner import _plan

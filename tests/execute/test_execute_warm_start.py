@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 import dataclasses
 
 import numpy as np
@@ -39,6 +41,7 @@ def _run_with_second_set(fake_env, tmp_path, second):
     return res, learners[1].learn_calls[0]
 
 
+@pytest.mark.slow
 def test_same_safe_set_passes_the_weights(fake_env, tmp_path):
     res, warm = _run_with_second_set(fake_env, tmp_path, Polytope.box([-5, -5], [5, 5]))
     assert warm is not None
@@ -46,12 +49,14 @@ def test_same_safe_set_passes_the_weights(fake_env, tmp_path):
     assert np.array_equal(warm[1], res.segments[0].result.actor_weights)
 
 
+@pytest.mark.slow
 def test_other_bounds_same_row_count_start_fresh(fake_env, tmp_path):
     # a workspace's next cell: same A and number of rows, other bounds -> no warm start
     res, warm = _run_with_second_set(fake_env, tmp_path, Polytope.box([-5, -4], [5, 5]))
     assert warm is None
 
 
+@pytest.mark.slow
 def test_other_rows_start_fresh(fake_env, tmp_path):
     P = Polytope([[1, 0], [0, 1], [1, 1]], [-5, -5, -8], [5, 5, 8])
     res, warm = _run_with_second_set(fake_env, tmp_path, P)

@@ -13,6 +13,7 @@ from ltlplan.logic.parser import parse
 from ltlplan.logic.printing import to_string
 from ltlplan.logic.syntax import (Always, Eventually, Release, StrongRelease, Until, WeakUntil,
                                   iter_subformulas)
+from tiers import examples
 
 
 @pytest.mark.parametrize("text, cls", [
@@ -104,7 +105,8 @@ def test_unparsed_formula_without_spans_has_no_column():
     assert e.column is None and str(e).startswith("`G p` is not allowed")
 
 
-@settings(max_examples=300, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(300), deadline=None, derandomize=True)
 @given(f=formulas(["p", "q"], max_leaves=8))
 def test_classes_match_the_grammar_on_the_nnf(f):
     g = nnf(f)

@@ -80,6 +80,7 @@ def _ltlplan_command() -> list[str]:
     return [found] if found else [sys.executable, "-m", "ltlplan"]
 
 
+@pytest.mark.slow
 def test_installed_console_script():
     cmd = _ltlplan_command()
     ok = subprocess.run([*cmd, "parse", "a -> b -> c"], capture_output=True, text=True,

@@ -13,6 +13,7 @@ from ltlplan.logic.parser import parse
 from ltlplan.logic.printing import to_string
 from ltlplan.logic.semantics import holds_lasso
 from ltlplan.logic.syntax import And, Atom, Not, Or, iter_subformulas
+from tiers import examples
 
 DUALITIES = [
     ("!X a", "X !a"),
@@ -88,7 +89,8 @@ def test_nnf_keeps_source_spans():
     assert h.right.span.column == 7           # `F !b` comes from the `G b` at column 7
 
 
-@settings(max_examples=300, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(300), deadline=None, derandomize=True)
 @given(f=formulas(SEM_ATOMS, max_leaves=8), w=lassos)
 def test_nnf_is_equivalent_and_normal(f, w):
     g = nnf(f)
@@ -99,7 +101,8 @@ def test_nnf_is_equivalent_and_normal(f, w):
     assert holds_lasso(g, *w) == holds_lasso(f, *w)
 
 
-@settings(max_examples=300, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(300), deadline=None, derandomize=True)
 @given(f=formulas(SEM_ATOMS, max_leaves=8), w=lassos)
 def test_simplify_is_sound(f, w):
     assert holds_lasso(simplify(f), *w) == holds_lasso(f, *w)

@@ -339,6 +339,7 @@ def test_formula_hash_is_the_same_in_another_process_and_pickle_keeps_it():
     assert g == f and hash(g) == hash(f) and {f: 1}[g] == 1
 
 
+@pytest.mark.slow
 def test_too_deep_is_refused_where_the_limit_is_crossed():
     n = MAX_DEPTH + 500
     text = "(p U " * n + "q" + ")" * n
@@ -350,6 +351,7 @@ def test_too_deep_is_refused_where_the_limit_is_crossed():
                                f"{MAX_DEPTH + 1}, the maximum is {MAX_DEPTH}")
 
 
+@pytest.mark.slow
 def test_long_right_assoc_chain_is_refused_cleanly():
     e = _err(" -> ".join(f"p{i}" for i in range(MAX_DEPTH + 2)))
     assert "nested too deeply" in e.reason
@@ -360,6 +362,7 @@ def test_deep_negation_is_refused():
     assert e.column == 500
 
 
+@pytest.mark.slow
 def test_one_megabyte_input_parses():
     # ~1 MB with ~46,000 operators (the densest 1 MB inputs are timed in the report, not here)
     text = " & ".join(f"station_{i:06d}_zone" for i in range(46_000))
@@ -438,6 +441,7 @@ def test_trailing_blank_lines_do_not_move_the_end_of_input():
     assert (e.line, e.column) == (1, 4)
 
 
+@pytest.mark.slow
 def test_deep_formulas_pickle_and_deepcopy_without_recursion():
     import copy
     import pickle

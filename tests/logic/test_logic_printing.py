@@ -9,6 +9,7 @@ from logic_strategies import formulas
 from ltlplan.logic.parser import parse
 from ltlplan.logic.printing import STYLES, atom_to_string, to_string
 from ltlplan.logic.syntax import Atom, Const, Not, Until, and_
+from tiers import examples
 
 
 @pytest.mark.parametrize("text, ascii_, unicode_, spot", [
@@ -54,14 +55,15 @@ def test_printing_is_not_recursive():
     assert s.count("U") == 5000
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("style", STYLES)
-@settings(max_examples=300, deadline=None, derandomize=True)
+@settings(max_examples=examples(300), deadline=None, derandomize=True)
 @given(f=formulas())
 def test_round_trip(style, f):
     assert parse(to_string(f, style)) == f
 
 
-@settings(max_examples=100, deadline=None, derandomize=True)
+@settings(max_examples=examples(100), deadline=None, derandomize=True)
 @given(f=formulas())
 def test_styles_agree(f):
     assert parse(to_string(f, "unicode")) == parse(to_string(f, "spot")) == parse(to_string(f))

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from logic_strategies import SEM_ATOMS, formulas, lassos, traces
 from ltlplan.logic.parser import parse
 from ltlplan.logic.semantics import holds_lasso, holds_ltlf, truth_lasso, truth_ltlf
+from tiers import examples
 
 # W1 = {a} {a,b} {} ({a} {b})^ω : positions 0..4, the successor of 4 is 3
 W1 = ([{"a"}, {"a", "b"}, set()], [{"a"}, {"b"}])
@@ -136,7 +137,8 @@ def test_unrolling_the_loop_changes_nothing():
         assert holds_lasso(f, prefix, loop * (k + 1)) == holds_lasso(f, prefix, loop)
 
 
-@settings(max_examples=200, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(200), deadline=None, derandomize=True)
 @given(f=formulas(SEM_ATOMS, max_leaves=8), w=lassos)
 def test_lasso_unrolling_invariance_random(f, w):
     prefix, loop = w
@@ -145,7 +147,8 @@ def test_lasso_unrolling_invariance_random(f, w):
     assert holds_lasso(f, prefix[:0] + prefix + loop[:1], loop[1:] + loop[:1]) == v
 
 
-@settings(max_examples=200, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(200), deadline=None, derandomize=True)
 @given(w=traces)
 def test_finite_trace_identities(w):
     # identities that hold in LTLf (strong next, weak operators as the duals)

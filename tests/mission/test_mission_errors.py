@@ -255,6 +255,7 @@ def test_file_over_size_limit(tmp_path, capsys):
     assert "file too large" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_alias_bomb(tmp_path, capsys):
     lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
     for i in range(1, 9):

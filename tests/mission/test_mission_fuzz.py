@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import pytest
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlplan.errors import MissionError
 from ltlplan.mission.loader import load_mission_text
+from tiers import examples
 
 BASE = """\
 system:
@@ -54,7 +57,8 @@ def test_base_loads():
     assert set(m.predicates) == {"p1", "p2", "p3", "p4"}
 
 
-@settings(max_examples=120, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(120), deadline=None, derandomize=True)
 @given(st.lists(st.tuples(st.integers(0, len(BASE) - 1), st.integers(0, 3), st.sampled_from(PIECES)),
                 min_size=1, max_size=3))
 def test_mutations_never_crash(edits):
@@ -65,7 +69,8 @@ def test_mutations_never_crash(edits):
     _ok(text)
 
 
-@settings(max_examples=40, deadline=None, derandomize=True)
+@pytest.mark.slow
+@settings(max_examples=examples(40), deadline=None, derandomize=True)
 @given(st.integers(0, BASE.count("\n") - 1), st.integers(0, 2))
 def test_deleted_lines_never_crash(line, extra):
     lines = BASE.splitlines(keepends=True)

@@ -14,6 +14,7 @@ from ltlplan.automata import translate_buchi
 from ltlplan.errors import InvalidArgumentError, NoAcceptingPathError
 from ltlplan.logic import holds_lasso, parse
 from ltlplan.planning.lasso import Lasso, cheapest_lasso
+from tiers import examples
 
 PATTERNS = ["G F p", "G F p & G F q", "F G p", "G (p -> F q)", "G F p -> G F q", "p U q",
             "G (p -> X (!p U q))", "F p & G !q", "G F p & G !q", "G (p | q)", "X X p",
@@ -93,7 +94,8 @@ def _graph(spec) -> nx.DiGraph:
     return g
 
 
-@settings(max_examples=300, deadline=None, derandomize=True,
+@pytest.mark.slow
+@settings(max_examples=examples(300), deadline=None, derandomize=True,
           suppress_health_check=list(HealthCheck))
 @given(st.sampled_from(PATTERNS), graphs, st.sampled_from([0.0, 0.5, 1.0, 3.0]), st.booleans())
 def test_against_brute_force(text, spec, alpha, state_based):
@@ -110,7 +112,8 @@ def test_against_brute_force(text, spec, alpha, state_based):
     _check_lasso(lasso, automaton, g, 0, f)
 
 
-@settings(max_examples=150, deadline=None, derandomize=True,
+@pytest.mark.slow
+@settings(max_examples=examples(150), deadline=None, derandomize=True,
           suppress_health_check=list(HealthCheck))
 @given(st.sampled_from(PATTERNS), graphs, st.sampled_from([0.5, 1.0, 3.0]))
 def test_rotate_never_costs_more(text, spec, alpha):

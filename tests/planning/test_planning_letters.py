@@ -15,11 +15,12 @@ from ltlplan.planning.predicates import TrackPredicate
 from ltlplan.systems import Reference
 
 from planning_fixtures import make_mission
+from tiers import examples
 
 NAMES = ["a", "b", "c", "d", "e", "f"]
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@settings(max_examples=examples(60), deadline=None, derandomize=True)
 @given(groups=st.lists(st.sets(st.sampled_from(NAMES), max_size=4), max_size=3),
        n=st.integers(1, 6))
 def test_letters_match_brute_force(groups, n):

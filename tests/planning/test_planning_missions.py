@@ -78,6 +78,7 @@ def test_regulation_yaml():
     assert p.hold_letter == frozenset({"at_second", "safe_box"})
 
 
+@pytest.mark.slow
 def test_every_shipped_mission_plans():
     files = sorted(MISSIONS.glob("*.yaml"))
     assert files, "no missions shipped"

@@ -51,6 +51,7 @@ def test_out_not_writable(tmp_path, capsys, monkeypatch, err_no, words):
     assert code == 2 and "cannot write there" in err and words in err, err
 
 
+@pytest.mark.slow
 def test_disk_full_while_writing_the_outputs(tmp_path, capsys, monkeypatch):
     import ltlplan.report.atomic as files  # every output file is written through it
 
@@ -135,6 +136,7 @@ def test_missing_and_unreadable_mission(tmp_path, capsys):
     assert code == 2 and str(tmp_path) in err
 
 
+@pytest.mark.slow
 def test_no_runtime_warnings_on_stderr(tmp_path, capsys):
     # a mission whose plant overflows numpy in the controller: whatever happens, no warning lines
     m = write_mission(tmp_path, QUICK_TEXT.replace("system: {model: paper}", """system:
@@ -158,6 +160,7 @@ def test_warning_filter_only_inside_main():
 
 
 # ---------------------------------------------------------------------------- files
+@pytest.mark.slow
 def test_modes_follow_the_umask(tmp_path, capsys):
     old = os.umask(0o027)
     try:
@@ -170,6 +173,7 @@ def test_modes_follow_the_umask(tmp_path, capsys):
             assert stat.S_IMODE(p.stat().st_mode) == 0o640, (p.name, oct(p.stat().st_mode))
 
 
+@pytest.mark.slow
 def test_guards_are_formula_text(tmp_path, capsys):
     code, out, err = cli(capsys, QUICK, "--out", tmp_path / "out", "-q", "--no-plots")
     text = (tmp_path / "out" / "report.json").read_text()

@@ -42,6 +42,7 @@ def _quick(**replace) -> str:
     ("tiny max_step", _quick(**{"atol: 1.0e-6}": "atol: 1.0e-6, max_step: 1.0e-9}"}), []),
     ("tiny period", _quick(**{"atol: 1.0e-6}": "atol: 1.0e-6, sampling: periodic, period: 1.0e-9}"}), []),
 ])
+@pytest.mark.slow
 def test_step_budget_ends_the_run(tmp_path, capsys, case, text, extra):
     m = write_mission(tmp_path, text)
     out = tmp_path / "out"
@@ -52,6 +53,7 @@ def test_step_budget_ends_the_run(tmp_path, capsys, case, text, extra):
     assert rep["complete"] is True and rep["reason"] == "step-budget" and rep["satisfied"] is False
 
 
+@pytest.mark.slow
 def test_wall_time_ends_a_huge_hold(tmp_path, capsys):
     m = write_mission(tmp_path, _quick(**{"hold_time: 1.0": "hold_time: 1.0e9"}))
     out = tmp_path / "out"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 import dataclasses
 
 import numpy as np
@@ -25,6 +27,7 @@ def _long(result, n):
     return dataclasses.replace(result, segments=tuple(segs))
 
 
+@pytest.mark.slow
 def test_long_segments_are_thinned_with_their_extremes(tmp_path):
     res = _long(ltlplan.run(QUICK), 120_000)
     thin = plots._segments(res)
@@ -43,6 +46,7 @@ def test_short_segments_are_drawn_as_they_are():
         assert s is full
 
 
+@pytest.mark.slow
 def test_a_many_stage_run_shares_one_budget_and_keeps_each_segments_extremes():
     res = _long(ltlplan.run(QUICK), 20_000)
     many = dataclasses.replace(res, segments=tuple(

@@ -33,6 +33,7 @@ def _load(text: str, tmp_path: Path, validate: bool = True):
     return load_campaign(p, validate=validate), p
 
 
+@pytest.mark.slow
 def test_shipped_campaigns_load_and_fit_the_schema():
     assert any(p.name == "paper_example_sweep.yaml" for p in SHIPPED)
     spec = importlib.util.spec_from_file_location("_schema_test", ROOT / "tests" / "mission" /
@@ -160,6 +161,7 @@ def test_missing_mission_and_bad_yaml(tmp_path, capsys):
     assert "not allowed" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_run_row_is_pure_and_reproducible_from_the_command_line(tmp_path, capsys):
     c, _ = _load(FAST + "vary:\n  initial_state.x1: {grid: [-1.3, 0.9, 2]}\n"
                  "  controller.params.beta: {uniform: [0.1, 0.6]}\n", tmp_path)
@@ -204,6 +206,7 @@ def test_reproduce_args_round_trip():
     assert back == values
 
 
+@pytest.mark.slow
 def test_wilson_interval_known_values():
     # Wilson (1927) / Newcombe (1998) table: 81/263 -> 0.2553 .. 0.3662
     lo, hi = wilson_interval(81, 263)
@@ -219,6 +222,7 @@ def test_wilson_interval_known_values():
         assert wilson_interval(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
 
 
+@pytest.mark.slow
 def test_rows_file_whole_rows_only_and_summary(tmp_path):
     c, _ = _load("samples: 2\nvary:\n  initial_state.x1: {grid: [-1, 1, 3]}\n"
                  "  initial_state.x2: {grid: [-1, 1, 2]}\n", tmp_path, validate=False)
@@ -280,6 +284,7 @@ def test_a_second_sweep_into_a_locked_folder_is_refused(tmp_path, capsys):
     assert not (out / LOCK_NAME).exists()
 
 
+@pytest.mark.slow
 def test_a_worker_without_blas_settings_gets_one_blas_thread():
     # as in a worker started without OPENBLAS_NUM_THREADS (`dask worker --no-nanny`): the first
     # task limits the loaded OpenBLAS libraries to one thread; a user's setting is left alone

@@ -24,6 +24,7 @@ from ltlplan.campaign.spec import grid_value
 from ltlplan.cli import main
 from ltlplan.errors import MissionError
 from ltlplan.mission.yamlsafe import read_text_file
+from tiers import examples
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER = ROOT / "missions" / "paper_example.yaml"
@@ -120,7 +121,7 @@ def test_ranges_that_overflow_are_refused_not_a_crash(dist, words, tmp_path, cap
     assert words in err and "c.yaml:6:" in err
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(start=st.floats(-1e300, 1e300), width=st.floats(0, 1e300), count=st.integers(1, 400),
        data=st.data())
 def test_grid_value_is_numpys_linspace_bit_for_bit(start, width, count, data):

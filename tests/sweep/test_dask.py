@@ -28,6 +28,9 @@ import pytest
 
 distributed = pytest.importorskip("distributed")
 
+#: every test here starts Dask processes or runs the 40-run campaign: the slow tier
+pytestmark = pytest.mark.slow
+
 from ltlplan.campaign import load_campaign, sweep  # noqa: E402
 from ltlplan.campaign.results import read_rows  # noqa: E402
 from ltlplan.cli import main  # noqa: E402
@@ -180,6 +183,7 @@ def remote_rows(cluster, campaign_file, tmp_path_factory):
     return code, read_rows(out / "runs.csv", load_campaign(campaign_file, validate=False).keys), out
 
 
+@pytest.mark.slow
 def test_remote_cluster_gives_the_same_rows_as_the_local_one(remote_rows, campaign_file, tmp_path, capsys):
     code_r, rows_r, out_r = remote_rows
     assert len(rows_r) == 40 and sorted(r["run_id"] for r in rows_r) == list(range(40))
@@ -194,6 +198,7 @@ def test_remote_cluster_gives_the_same_rows_as_the_local_one(remote_rows, campai
     assert f"{sum(r['satisfied'] for r in rows_l)}/40 satisfied" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_killed_worker_every_run_exactly_once(cluster, campaign_file, remote_rows, tmp_path):
     victim = cluster.worker("victim")
     with cluster.client(3) as client:
@@ -216,6 +221,7 @@ def test_killed_worker_every_run_exactly_once(cluster, campaign_file, remote_row
     assert res.complete and res.new_runs == 40
 
 
+@pytest.mark.slow
 def test_resume_and_interrupt_leave_whole_rows(cluster, campaign_file, remote_rows, tmp_path):
     camp = load_campaign(campaign_file)
     out = tmp_path / "int"
@@ -248,6 +254,7 @@ def test_resume_and_interrupt_leave_whole_rows(cluster, campaign_file, remote_ro
     assert _strip(rows) == _strip(remote_rows[1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum, code, group", [(signal.SIGINT, 130, True)], ids=["ctrl-c-to-the-process-group"])
 def test_signal_to_the_command_leaves_whole_rows_and_no_processes(signum, code, group, campaign_file,
                                                                    tmp_path):
@@ -295,6 +302,7 @@ def test_signal_to_the_command_leaves_whole_rows_and_no_processes(signum, code, 
         pytest.fail("worker processes outlived the command")
 
 
+@pytest.mark.slow
 def test_scheduler_without_workers_or_unreachable_is_exit_2(campaign_file, tmp_path, capsys, monkeypatch):
     import ltlplan.campaign.engine as engine
 
@@ -322,6 +330,7 @@ def test_scheduler_without_workers_or_unreachable_is_exit_2(campaign_file, tmp_p
     assert code == 2 and "cannot connect to the Dask scheduler" in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_a_lost_task_is_split_so_only_the_run_that_kills_its_worker_is_lost(campaign_file, remote_rows,
                                                                            tmp_path, monkeypatch):
     # Tasks of several runs that fail (as when Dask gives up on a task whose workers died: a

@@ -34,6 +34,7 @@ def _cli(tmp_path, name, *args):
     return (out / "trace.csv").read_bytes(), rep
 
 
+@pytest.mark.slow
 def test_same_seed_byte_identical_different_seed_different(tmp_path, capsys):
     a_trace, a_rep = _cli(tmp_path, "a", "--seed", "3")
     b_trace, b_rep = _cli(tmp_path, "b", "--seed", "3")
@@ -59,6 +60,7 @@ def _u(result) -> np.ndarray:
     return np.concatenate([s.u for s in result.segments if len(s.u)])
 
 
+@pytest.mark.slow
 def test_explicit_exploration_seed_is_replaced_by_the_run_seed():
     text = _paper_text(**{"exploration: {amplitude: 1, until: 50}":
                           "exploration: {amplitude: 1, until: 50, seed: 11}"})
@@ -76,6 +78,7 @@ def test_explicit_exploration_seed_is_replaced_by_the_run_seed():
     assert not np.array_equal(_u(r1), _u(r2))
 
 
+@pytest.mark.slow
 def test_null_seed_draws_a_fresh_seed_and_records_it():
     m = load_mission_text(_paper_text(**{"  seed: 0": "  seed: null"}), name="paper")
     fast = {"controller.params.rtol": 1e-4, "controller.params.atol": 1e-6, "simulation.hold_time": 0}
@@ -163,6 +166,7 @@ def test_initial_state_override_by_name():
         apply_overrides(m, {"initial_state.x1": "abc"})
 
 
+@pytest.mark.slow
 def test_initial_state_on_the_command_line(tmp_path, capsys):
     out = tmp_path / "o"
     code = main([str(PAPER), "--out", str(out), *FAST, "--set", "initial_state.x1=0.5",

@@ -89,6 +89,7 @@ def test_reference_linear_exact_and_global_time():
     np.testing.assert_array_equal(c.h(np.zeros((4, 2))), np.zeros((4, 2)))
 
 
+@pytest.mark.slow
 def test_reference_general_matches_independent_solution():
     h = lambda z: np.stack([z[..., 1], -np.sin(z[..., 0])], axis=-1)  # noqa: E731
     r = Reference(h, [1.0, 0.0], t0=2.0)

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from ltlplan.errors import ExpressionError
 from ltlplan.systems import expr as E
+from tiers import examples
 
 NAMES = ["x1", "x2"]
 PAPER_F = ["-x1 + x2", "-0.5*x1 - 0.5*x2*(1 - (cos(2*x1) + 2)**2)"]
@@ -206,7 +207,7 @@ def _combine(children):
     )
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@settings(max_examples=examples(60), deadline=None, derandomize=True)
 @given(st.recursive(_leaf, _combine, max_leaves=12))
 def test_compiled_matches_reference_evaluation(text):
     f = E.compile_vector([text], NAMES)
@@ -220,6 +221,7 @@ def test_compiled_matches_reference_evaluation(text):
         assert _eval_tree(again, x) == pytest.approx(_eval_tree(node, x), rel=1e-12, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_long_chains_are_linear_and_long_errors_are_windowed():
     assert E.evaluate_constant("+".join(["2"] * 4999)) == 9998.0
     f = E.compile_vector(["*".join(["x1"] * 50) + " - " + "-".join(["x2"] * 3000)], NAMES)

@@ -6,6 +6,7 @@ from hypothesis import given, settings, strategies as st
 
 from ltlplan.errors import ControllerError
 from ltlplan.systems import Polytope
+from tiers import examples
 
 
 def test_box_basics():
@@ -71,7 +72,7 @@ def test_intersect():
         P.intersect(Polytope.box([-1], [1]))
 
 
-@settings(max_examples=40, deadline=None, derandomize=True)
+@settings(max_examples=examples(40), deadline=None, derandomize=True)
 @given(st.lists(st.floats(-5, 5), min_size=2, max_size=2), st.floats(0.1, 3), st.floats(0.1, 3))
 def test_margin_matches_bruteforce(x, wx, wy):
     P = Polytope.box([-wx, -wy], [wx, wy])

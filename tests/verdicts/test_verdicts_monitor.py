@@ -10,6 +10,7 @@ from ltlplan.report import read_trace_csv
 from verdict_fixtures import LEAVING, THIN_BAND, run_cli, write_mission
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cosafe", ["true", "!false", "true | F x"])
 def test_hold_runs_when_the_cosafe_part_holds_at_t0(tmp_path, cosafe):
     # main said SATISFIED with stages [] and an empty trace: nothing had been simulated
@@ -37,6 +38,7 @@ def test_satisfied_verdict_states_the_simulated_time(tmp_path):
     assert "held over the 2.000 s simulated (t = 0.000 to 2.000 s)" in rep["verdict"]
 
 
+@pytest.mark.slow
 def test_thin_band_crossed_between_solver_steps_is_a_violation(tmp_path):
     # main: SATISFIED, exit 0, consecutive trace rows jump from x2 = -0.87 to -0.44
     m = write_mission(tmp_path, THIN_BAND.format(params="", hold=1.0))

@@ -20,6 +20,7 @@ def _leaving(tmp_path):
     return write_mission(tmp_path, LEAVING.format(cosafe="true", hold=2.0))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("extra", [["-q"], ["--json"], []])
 def test_closed_stdout_keeps_the_exit_code(tmp_path, extra):
     # main: `ltlplan run M -q | true` exited 0 (BrokenPipeError mapped to success) for a run
@@ -37,6 +38,7 @@ def test_closed_stdout_keeps_the_exit_code(tmp_path, extra):
     assert "Traceback" not in err and "BrokenPipe" not in err
 
 
+@pytest.mark.slow
 def test_report_exit_code_agrees(tmp_path):
     m = _leaving(tmp_path)
     code, rep = run_cli(m, tmp_path / "a")
@@ -47,6 +49,7 @@ def test_report_exit_code_agrees(tmp_path):
     assert code == rep["exit_code"] == 0 and rep["satisfied"] is True
 
 
+@pytest.mark.slow
 def test_second_run_into_a_locked_folder_is_refused(tmp_path, capsys):
     m = write_mission(tmp_path, ENDLESS)
     out = tmp_path / "out"
@@ -72,6 +75,7 @@ def test_second_run_into_a_locked_folder_is_refused(tmp_path, capsys):
     assert not (out / LOCK_NAME).exists()
 
 
+@pytest.mark.slow
 def test_stale_lock_of_a_dead_process_is_taken_over(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
@@ -94,6 +98,7 @@ def test_lock_held_in_this_process_is_refused(tmp_path, capsys):
         w.release()
 
 
+@pytest.mark.slow
 def test_folder_holds_only_the_current_run_with_a_manifest(tmp_path):
     out = tmp_path / "out"
     # an earlier run of another mission: its report, trace, plots and plan
@@ -116,6 +121,7 @@ def test_folder_holds_only_the_current_run_with_a_manifest(tmp_path):
     assert rep["mission"]["name"] == "leaving"
 
 
+@pytest.mark.slow
 def test_plan_only_over_an_old_run_leaves_no_old_report(tmp_path):
     out = tmp_path / "out"
     m = _leaving(tmp_path)
@@ -128,6 +134,7 @@ def test_plan_only_over_an_old_run_leaves_no_old_report(tmp_path):
     assert sorted(rep["files"]) == sorted(p.name for p in out.iterdir())
 
 
+@pytest.mark.slow
 def test_no_output_path_may_be_an_input(tmp_path, capsys):
     m = _leaving(tmp_path)
     text = m.read_text()
@@ -150,6 +157,7 @@ def test_no_output_path_may_be_an_input(tmp_path, capsys):
     assert m3.read_text() == text
 
 
+@pytest.mark.slow
 def test_report_exit_code_agrees_on_errors(tmp_path, monkeypatch, capsys):
     import ltlplan.execute.runner as runner
 
@@ -200,6 +208,7 @@ def test_a_report_json_that_is_not_ltlplans_is_not_taken_for_an_earlier_run(tmp_
     assert (out / "paper.tex").exists()
 
 
+@pytest.mark.slow
 def test_a_cosafe_hoa_input_inside_the_output_folder_is_never_overwritten(tmp_path, capsys):
     # main: a mission whose cosafe_hoa is the automaton.hoa an earlier run wrote into --out had
     # it overwritten by the run's own automaton.hoa
@@ -218,6 +227,7 @@ def test_a_cosafe_hoa_input_inside_the_output_folder_is_never_overwritten(tmp_pa
         assert hoa.read_text() == text
 
 
+@pytest.mark.slow
 def test_a_killed_runs_folder_is_taken_over(tmp_path):
     out = tmp_path / "out"
     out.mkdir()

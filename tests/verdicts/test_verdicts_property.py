@@ -27,6 +27,7 @@ from scipy.integrate import solve_ivp
 
 import ltlplan
 from ltlplan.errors import LtlplanError
+from tiers import examples
 
 MISSION = """\
 name: prop
@@ -99,7 +100,8 @@ def resimulate(A, b, t, x, u, seg, points: int = 24):
     return np.concatenate(T), np.concatenate(X)
 
 
-@settings(max_examples=10, deadline=None, derandomize=True,
+@pytest.mark.slow
+@settings(max_examples=examples(10), deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(missions())
 def test_verdict_agrees_with_dense_resimulation(tmp_path_factory, m):

@@ -13,6 +13,7 @@ from ltlplan.report import read_trace_csv
 from verdict_fixtures import ENDLESS, cli_process, read_report, run_cli, wait_for, write_mission
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig, code, reason", [(signal.SIGTERM, 143, "terminated"),
                                                (signal.SIGINT, 130, "interrupted")])
 def test_signal_during_the_run(tmp_path, sig, code, reason):
@@ -99,6 +100,7 @@ SWALLOW = ("import os, signal, sys, weakref, ltlplan.cli.run as rc; load = rc.lo
            "from ltlplan.cli import main; sys.exit(main(sys.argv[2:]))")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how", ["caught", "unraisable"])
 def test_a_signal_whose_exception_was_lost_still_ends_the_run(tmp_path, how):
     # main: the SIGTERM was recorded but its exception lost on its way, and the endless mission
@@ -145,6 +147,7 @@ simulation: {stage_time: 5, total_time: 10, hold_time: 1, horizon: 10}
 # actuated, so the policy's input hardly changes)
 
 
+@pytest.mark.slow
 def test_diverged_stage_keeps_inputs_events_and_statistics(tmp_path):
     # main: 0 events, no max |u|, and trace rows without inputs
     code, rep = run_cli(write_mission(tmp_path, DIVERGE), tmp_path / "out")
@@ -157,6 +160,7 @@ def test_diverged_stage_keeps_inputs_events_and_statistics(tmp_path):
     assert np.all(np.isfinite(tr["u_u"])) and tr["event"].sum() == st["events"]
 
 
+@pytest.mark.slow
 def test_a_library_run_ignores_a_signal_handled_before_it_started():
     # raise_pending must only re-raise this run's signals: an interruption an earlier call in the
     # same process handled (a notebook's Ctrl-C) does not end the next ltlplan.run at once

@@ -31,6 +31,7 @@ def _random_map(seed: int):
     return obstacles, regions
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_cells_partition_the_free_space_with_exact_labels(seed):
     obstacles, regions = _random_map(seed)

@@ -38,6 +38,7 @@ def _obstacle_polygons(obstacles: dict):
     return [box(x0, y0, x1, y1) for (x0, x1, y0, y1) in obstacles.values()]
 
 
+@pytest.mark.slow
 def test_double_integrator_goes_around_a_wall_and_keeps_off_it(tmp_path):
     m = load_mission_text(mission_text(obstacles=WALL, regions={"goal": (5, 8, -2, 1)},
                                        cosafe="F goal"), name="wall")
@@ -69,6 +70,7 @@ def test_double_integrator_goes_around_a_wall_and_keeps_off_it(tmp_path):
     assert d.min() >= 0.3 - 1e-6  # the clearance, since the cells exclude the inflated wall
 
 
+@pytest.mark.slow
 def test_ten_disjoint_regions_letters_from_geometry(tmp_path, capsys):
     regions = {f"r{i}": (-9 + 3.6 * (i % 5), -7.6 + 3.6 * (i % 5), -8 + 12 * (i // 5),
                          -6.5 + 12 * (i // 5)) for i in range(10)}
@@ -102,6 +104,7 @@ def test_ten_disjoint_regions_letters_from_geometry(tmp_path, capsys):
     assert nx.is_path(G, doc["cell_path"]) or len(doc["cell_path"]) == 1
 
 
+@pytest.mark.slow
 def test_maze_visit_three_in_order_end_to_end():
     obstacles, regions = maze()
     assert len(obstacles) >= 20

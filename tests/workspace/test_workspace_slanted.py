@@ -42,6 +42,7 @@ def narrow_corridor():
                 cosafe="F g", x0=(-5, 0.23), bounds=(-6, 6, -6, 6))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("make", [slanted, random_polygons, narrow_corridor],
                          ids=["slanted", "random-polygons", "narrow-corridor"])
 def test_non_box_workspace_end_to_end(make):

@@ -10,6 +10,8 @@ set is a corridor of the free space that keeps the automata in their states."""
 
 from __future__ import annotations
 
+import pytest
+
 import json
 
 import numpy as np
@@ -92,6 +94,7 @@ def test_tracking_goal_stage_is_a_wide_corridor_not_the_point_cell():
             shapely.Point(c)))
 
 
+@pytest.mark.slow
 def test_tracking_goal_run_holds_with_few_events(tmp_path):
     path = tmp_path / "track_ws.yaml"
     path.write_text(SINGLE)
@@ -103,6 +106,7 @@ def test_tracking_goal_run_holds_with_few_events(tmp_path):
     assert hold["events_per_step"] < 0.5          # was 504 events in 506 steps
 
 
+@pytest.mark.slow
 def test_two_tracking_points_and_a_region_around_a_wall(tmp_path):
     path = tmp_path / "track_ws2.yaml"
     path.write_text(TWO_POINTS)
@@ -145,6 +149,7 @@ simulation: {stage_time: 60, total_time: 60, hold_time: 5}
 """
 
 
+@pytest.mark.slow
 def test_duffing_between_its_wells_with_an_implicit_obstacle_in_its_phase_plane(tmp_path):
     """`G !too_fast` makes a workspace of the phase plane (x, y): the way from the left well to
     the right one used to be the strip |y| <= 0.06 (a speed bound of 0.06 over the hump)."""
