@@ -46,6 +46,7 @@ from typing import Iterable
 import numpy as np
 
 from ..errors import AutomatonTooLargeError, FormulaClassError, InvalidArgumentError
+from ..logic.classes import require_cosafe, require_safe
 from ..logic.parser import parse
 from ..logic.printing import to_string
 from ..logic.syntax import (Always, And, Atom, Const, Equiv, Eventually, FALSE, Formula, Implies,
@@ -307,12 +308,9 @@ def _first_offender(f: Formula, prefixes: str, atoms: set | None = None) -> Form
 
 def _class_error(f: Formula, bad: Formula, prefixes: str) -> FormulaClassError:
     try:  # the logic stage's check gives the best messages (with columns)
-        from ..logic import classes as _classes
-        (_classes.require_cosafe if prefixes == "good" else _classes.require_safe)(f)
+        (require_cosafe if prefixes == "good" else require_safe)(f)
     except FormulaClassError as exc:
         return exc
-    except ImportError:  # pragma: no cover - depends on the logic stage
-        pass
     if prefixes == "good":
         msg = (f"`{_text(bad)}` is not allowed in the co-safe part: it uses a safety operator "
                f"(co-safe formulas in negation normal form use only X, F, U, M); "
