@@ -385,3 +385,25 @@ def test_text_and_dot():
     assert dot.count("doublecircle") == len(a.accepting)
     g = translate_buchi("G F p & G F q", state_based=False)
     assert "{0 1}" in "\n".join(g.iter_text()) and "{0 1}" in g.to_dot()
+
+
+_FUZZ_BASE = None
+
+
+@settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=HC)
+@given(st.lists(st.tuples(st.integers(0, 10_000), st.integers(0, 4),
+                          st.sampled_from(list("0123456789{}[]!&|t f\n\"@:-()/*SAIabc"))),
+                min_size=1, max_size=4))
+def test_mutated_hoa_raises_only_hoa_errors(edits):
+    global _FUZZ_BASE
+    if _FUZZ_BASE is None:
+        _FUZZ_BASE = translate_buchi("G F a & (b U c)", state_based=False).to_hoa()
+    text = _FUZZ_BASE
+    for pos, cut, ch in edits:
+        k = pos % len(text)
+        text = text[:k] + ch + text[k + cut:]
+    try:
+        a = BuchiAutomaton.from_hoa(text)
+    except HOAError:
+        return
+    a.accepts_lasso([], [{"a"}, {"b", "c"}])  # what was read is usable
