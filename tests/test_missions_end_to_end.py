@@ -20,7 +20,7 @@ from ltlplan.cli import main
 from ltlplan.report import read_trace_csv
 
 ROOT = Path(__file__).resolve().parents[1]
-# campaign files (ltlplan sweep) are not missions: tests/sweep/test_campaign.py checks them
+# campaign files (ltlplan sweep) are not missions: tests/campaign/test_campaign.py checks them
 MISSIONS = sorted(p for p in (ROOT / "missions").glob("*.yaml")
                   if not ltlplan.campaign.is_campaign_file(p))
 FAST = ["--set", "controller.params.rtol=1e-4", "--set", "controller.params.atol=1e-6"]

@@ -1,17 +1,14 @@
-"""Plots of long runs are drawn from thinned samples (min/max envelope): bounded work, same picture."""
+"""ltlplan/report/plots.py: plots of long runs are drawn from thinned samples (min/max envelope):
+bounded work, same picture (on copies of the shared ``quick_run``, never changed)."""
 
 from __future__ import annotations
-
-import pytest
 
 import dataclasses
 
 import numpy as np
+import pytest
 
-import ltlplan
 from ltlplan.report import plots
-
-from .robust_fixtures import QUICK
 
 
 def _long(result, n):
@@ -28,8 +25,8 @@ def _long(result, n):
 
 
 @pytest.mark.slow
-def test_long_segments_are_thinned_with_their_extremes(tmp_path):
-    res = _long(ltlplan.run(QUICK), 120_000)
+def test_long_segments_are_thinned_with_their_extremes(tmp_path, quick_run):
+    res = _long(quick_run, 120_000)
     thin = plots._segments(res)
     for full, s in zip(res.segments, thin):
         assert len(s.t) <= 2 * plots.MAX_PLOT_POINTS + 2  # min and max per bucket, per column
@@ -40,15 +37,14 @@ def test_long_segments_are_thinned_with_their_extremes(tmp_path):
     assert {"states.png", "control.png", "tracking_error.png"} <= set(written)
 
 
-def test_short_segments_are_drawn_as_they_are():
-    res = ltlplan.run(QUICK)
+def test_short_segments_are_drawn_as_they_are(quick_run):
+    res = quick_run
     for full, s in zip([s for s in res.segments if len(s.t)], plots._segments(res)):
         assert s is full
 
 
-@pytest.mark.slow
-def test_a_many_stage_run_shares_one_budget_and_keeps_each_segments_extremes():
-    res = _long(ltlplan.run(QUICK), 20_000)
+def test_a_many_stage_run_shares_one_budget_and_keeps_each_segments_extremes(quick_run):
+    res = _long(quick_run, 20_000)
     many = dataclasses.replace(res, segments=tuple(
         dataclasses.replace(s, index=k, critic_t=s.t, critic_history=np.stack([s.x[:, 0]] * 3, axis=1))
         for k, s in enumerate(res.segments * 6)))
