@@ -87,12 +87,24 @@ from __future__ import annotations
 
 import dataclasses
 import heapq
+import math
+import time
 from typing import Any
 
 import numpy as np
+import shapely
+from scipy.optimize import linprog
+from shapely.geometry import Point, box
+from shapely.ops import nearest_points, unary_union
 
+from ..automata.translate import translate
 from ..errors import MissionError, NoAcceptingPathError
-from .letters import format_letter, formula_atoms, holds, letter_key
+from ..logic.syntax import FALSE
+from ..systems import Reference
+from ..workspace.geometry import (NoCorridor, cells_in, clear_path, clip_portal, corridor, funnel,
+                                  inscribed_disc, polygon_polytope, portal)
+from ..workspace.model import PolygonRegion, kept_true
+from .letters import format_letter, holds, letter_key
 
 __all__ = ["plan_on_workspace", "rest_point", "ARRIVAL_FRACTION"]
 
@@ -109,8 +121,6 @@ MAX_HOP = 2.0
 CORNER_MARGIN = 0.75
 #: stages in corridors (False: the chain of cells; for bench/workspaces.py's comparison)
 _CORRIDORS = True
-#: the second bound of a one-sided edge row lies this many set sizes beyond the far side
-WIDE = 2.0
 
 
 # ---------------------------------------------------------------------------- rest reference
@@ -134,8 +144,6 @@ def rest_point(P, fixed: dict[int, float], rest: np.ndarray | None = None) -> np
     >>> [round(v, 6) + 0.0 for v in rest_point(Q, {0: 3.0, 1: -2.0}).tolist()]
     [3.0, -2.0, 2.0, 0.0]
     """
-    from scipy.optimize import linprog
-
     n = P.n
     r = np.zeros(n) if rest is None else np.asarray(rest, float).copy()
     x = r.copy()
@@ -171,61 +179,12 @@ def rest_point(P, fixed: dict[int, float], rest: np.ndarray | None = None) -> np
     return x
 
 
-# ---------------------------------------------------------------------------- geometry helpers
-
-def _portal(ca, cb, segment):
-    """Convex set inside ``ca | cb`` around their shared ``segment`` (the union when convex).
-
-    Otherwise the rows of both cells except those whose line carries the shared segment: a
-    point of it on ``ca``'s side satisfies all of ``ca``'s rows, on the other side all of
-    ``cb``'s, so the set lies in ``ca | cb``; it contains a neighbourhood of the segment's
-    interior."""
-    from shapely.ops import unary_union
-
-    from ..workspace.cells import is_convex
-    from ..workspace.model import clip_rows
-
-    u = unary_union([ca.polygon, cb.polygon])
-    if u.geom_type == "Polygon" and is_convex(u, 1e-9):
-        return u.convex_hull
-    e = np.asarray(segment, float)
-    rows, offs = [], []
-    for c in (ca, cb):
-        for nrm, d in zip(c.normals, c.offsets):
-            tol = 1e-7 * max(1.0, abs(d))
-            if np.all(np.abs(e @ nrm - d) <= tol):
-                continue
-            rows.append(nrm)
-            offs.append(d)
-    b1, b2 = ca.polygon.bounds, cb.polygon.bounds
-    bounds = (min(b1[0], b2[0]) - 1, max(b1[2], b2[2]) + 1, min(b1[1], b2[1]) - 1,
-              max(b1[3], b2[3]) + 1)
-    d = np.array(offs)
-    return clip_rows(bounds, np.array(rows), d - 1e12, d)
-
-
-def _chebyshev2(poly) -> tuple[np.ndarray, float]:
-    """Centre and radius of the largest disc in a convex polygon (a rectangle: its centre)."""
-    from ..workspace.cells import _chebyshev, halfplanes
-
-    if poly.is_empty or poly.area <= 0:
-        return np.zeros(2), 0.0
-    x0, y0, x1, y1 = poly.bounds
-    if poly.area >= (x1 - x0) * (y1 - y0) * (1 - 1e-9):  # an axis-aligned rectangle
-        return np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)]), 0.5 * min(x1 - x0, y1 - y0)
-    N, d = halfplanes(poly)
-    return _chebyshev(N, d)
-
-
 # ---------------------------------------------------------------------------- the planner
 
 def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
                       letter: frozenset | None = None, stage_cost: float = 1e-2,
                       names: frozenset = frozenset()):
     """The plan of a mission on its workspace (see the module docstring); a :class:`Plan`."""
-    from ..automata.translate import translate
-    from ..systems import Polytope, Reference
-    from ..workspace.model import PolygonRegion, _kept_true
     from .planner import Plan, Stage, _Stepper, _live_states
 
     spec = mission.specification
@@ -346,8 +305,6 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
         return np.asarray(track_point[at]) if at is not None else centres[c]
 
     # node: (q, s, cell, at, current letter); the inner loop works on precomputed floats
-    import math
-
     nbrs: list[list] = []
     for c in range(len(ws.cells)):
         row = []
@@ -370,9 +327,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
             r = step_cache[key] = step(q, s, a)
             return r
 
-    import time as _time
-
-    t_search = _time.perf_counter()
+    t_search = time.perf_counter()
     start_node = (q0, s0, c0, None, first)
     dist = {start_node: 0.0}
     prev: dict = {}
@@ -382,9 +337,6 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
     # to letter b costs the distance between their cells (:func:`_letter_costs`); consistent,
     # since every move costs at least the straight distance and a move that changes the state
     # ends in a cell of such a letter
-    import shapely
-    from shapely.ops import unary_union
-
     by_letter: dict = {}
     for cid, a in enumerate(cell_letter):
         if ok_cell[cid]:
@@ -491,7 +443,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
             "blocked by obstacles or by the safe formula; letters of the cells: "
             + ", ".join(format_letter(a) for a in letters[:32]), allowed_letters=letters)
     explored = len(done)
-    t_search = _time.perf_counter() - t_search
+    t_search = time.perf_counter() - t_search
 
     # -- the path of steps --------------------------------------------------------------------
     chain_nodes = [goal]
@@ -509,21 +461,21 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
     cell_path = [st[1] for st in steps if st[0] != "track"]
 
     # -- stages: convex corridors along the shortest path through the cells -----------------
-    kept = {k for k in _kept_true(spec.safe) if k in mission.predicates
+    kept = {k for k in kept_true(spec.safe) if k in mission.predicates
             and mission.predicates[k].kind == "inside"}
     other_rows = _other_rows(mission, ws, kept)
     speed = _speed_states(mission, pos, x_start)
-    corridor = None
+    by_corridor = None
     if _CORRIDORS and len(steps) > 1:
         try:
-            corridor = _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS,
+            by_corridor = _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS,
                                         p0, x_start, q0, s0, first, other_rows, speed, C,
                                         track_point)
-        except _NoCorridor:
-            corridor = None  # the chain of cells below always exists
+        except NoCorridor:
+            by_corridor = None  # the chain of cells below always exists
     stages: list = []
-    if corridor is not None:
-        stages, path, cur = corridor
+    if by_corridor is not None:
+        stages, path, cur = by_corridor
     else:
         # -- the chain of convex sets ------------------------------------------------------------
         cells = ws.cells
@@ -537,17 +489,15 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
                 j = max(sets[-1]["steps"])
                 prev_cell = steps[j][1]
                 seg = G.edges[prev_cell, c]["segment"]
-                sets.append({"poly": _portal(cells[prev_cell], cells[c], seg), "steps": {j, i},
+                sets.append({"poly": portal(cells[prev_cell], cells[c], seg), "steps": {j, i},
                              "events": []})
             sets.append({"poly": cells[c].polygon, "steps": {i}, "events": []})
         sets = _simplify(sets, steps, cells, cell_letter, p0)
-        from shapely.geometry import Point
-
         if not sets[0]["poly"].buffer(-1e-9).contains(Point(*p0)):
             # the start lies on a cell boundary (a replan from where the run is): begin with the
             # portal to the neighbour that holds it strictly
             for c1 in sorted(G.adj[c0]):
-                por = _portal(cells[c0], cells[c1], G.edges[c0, c1]["segment"])
+                por = portal(cells[c0], cells[c1], G.edges[c0, c1]["segment"])
                 if cell_letter[c1] == cell_letter[c0] and por.buffer(-1e-9).contains(Point(*p0)):
                     sets.insert(0, {"poly": por, "steps": {0}, "events": []})
                     break
@@ -600,7 +550,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
                 cur, at = a, nm
                 done_step = ev
                 p = mission.predicates[nm]
-                safe = _safe_set(S_k, pos, n, other_rows, sim, mission, f"stage {len(stages) + 1}")
+                safe = _safe_set(S_k, pos, n, other_rows, mission)
                 stages.append(Stage(
                     index=len(stages) + 1, source=src[0], target=q, safe_source=src[1], safe_target=s,
                     letter=a, goal=nm, trajectory=p.trajectory,
@@ -608,7 +558,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
                     inside=tuple(sorted(a - {nm})), avoid=tuple(sorted(ws.implicit)),
                     stay_guard=_guard(C, src[0], src[0]), guard=_guard(C, src[0], q),
                     weight=float(np.hypot(*(point_of(node) - (x_prev if x_prev is not None else p0)))),
-                    steps=(a,), cells=tuple(sorted(_cells_in(S_k, ws))),
+                    steps=(a,), cells=tuple(sorted(cells_in(S_k, ws))),
                     position_states=tuple(pos)))
                 x_prev = np.asarray(track_point[nm])
                 path.append((q, s))
@@ -626,7 +576,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
                 cell_target = steps[wstep][1]
                 target_poly = S_k.intersection(nxt["poly"])
             region = target_poly.intersection(cells[cell_target].polygon)
-            wp, rho = _chebyshev2(region)
+            wp, rho = inscribed_disc(region)
             if rho <= 0:
                 wp, rho = cells[cell_target].centre, cells[cell_target].radius
             here = x_prev if x_prev is not None else p0
@@ -640,7 +590,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
             src_letter = cur
             walk(max(wstep, done_step), done_step)
             done_step = max(wstep, done_step)
-            safe = _safe_set(S_k, pos, n, other_rows, sim, mission, f"stage {len(stages) + 1}")
+            safe = _safe_set(S_k, pos, n, other_rows, mission)
             z = rest_point(safe, {pos[0]: float(wp[0]), pos[1]: float(wp[1])})
             newly = sorted(cur - src_letter)
             goal_name = newly[0] if (newly and q != src[0]) else None
@@ -655,7 +605,7 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
                 weight=float(np.hypot(*(wp - (x_prev if x_prev is not None else p0)))),
                 steps=(cur,), waypoint=np.asarray(wp, float),
                 arrival_radius=None if last else ARRIVAL_FRACTION * rho,
-                cells=tuple(sorted(_cells_in(S_k, ws))), position_states=tuple(pos),
+                cells=tuple(sorted(cells_in(S_k, ws))), position_states=tuple(pos),
                 speed_states=speed))
             x_prev = np.asarray(wp, float)
             if (q, s) != path[-1]:
@@ -689,257 +639,6 @@ def plan_on_workspace(mission, ws, *, start=None, x0=None, t0: float = 0.0,
     return plan
 
 
-class _NoCorridor(Exception):
-    """The corridor construction does not apply (the start or an anchor on the boundary of the
-    space the automata allow); the planner uses the chain of cells instead."""
-
-
-def _funnel(start, goal, portals: list) -> list[tuple[np.ndarray, int]]:
-    """Shortest path from ``start`` to ``goal`` through a chain of portals (the "simple stupid
-    funnel algorithm", Mononen 2010; Lee & Preparata 1984): ``portals`` are ``(left, right)``
-    segments crossed in order (left/right seen in the direction of travel).  Returns the
-    path's points with the index of the portal each lies on (-1: the start, len: the goal).
-
-    Examples
-    --------
-    >>> pts = _funnel((0, 0), (0, 6), [((2, 2), (2, 0)), ((2, 4), (4, 4))])  # around a corner
-    >>> [(p.tolist(), i) for p, i in pts]
-    [([0.0, 0.0], -1), ([2.0, 2.0], 0), ([2.0, 4.0], 1), ([0.0, 6.0], 2)]
-    """
-    def area(a, b, c) -> float:
-        return (c[0] - a[0]) * (b[1] - a[1]) - (b[0] - a[0]) * (c[1] - a[1])
-
-    def same(a, b) -> bool:
-        return abs(a[0] - b[0]) <= 1e-12 and abs(a[1] - b[1]) <= 1e-12
-
-    st = np.asarray(start, float)
-    gl = np.asarray(goal, float)
-    P = [(st, st)] + [(np.asarray(a, float), np.asarray(b, float)) for a, b in portals] + [(gl, gl)]
-    out = [(st, -1)]
-    apex = left = right = st
-    ai = li = ri = 0
-    i = 1
-    while i < len(P):
-        pl, pr = P[i]
-        if area(apex, right, pr) <= 0.0:
-            if same(apex, right) or area(apex, left, pr) > 0.0:
-                right, ri = pr, i
-            else:
-                out.append((left, li - 1))
-                apex, ai = left, li
-                right, ri = left, li
-                i = ai + 1
-                continue
-        if area(apex, left, pl) >= 0.0:
-            if same(apex, left) or area(apex, right, pl) < 0.0:
-                left, li = pl, i
-            else:
-                out.append((right, ri - 1))
-                apex, ai = right, ri
-                left, li = right, ri
-                i = ai + 1
-                continue
-        i += 1
-    out.append((gl, len(portals)))
-    clean = [out[0]]
-    for pt, k in out[1:]:
-        if np.hypot(*(pt - clean[-1][0])) > 1e-12:
-            clean.append((pt, k))
-    return clean
-
-
-def _clear_path(start, goal, space, margins, max_vertices: int = 400):
-    """The shortest path from ``start`` to ``goal`` inside ``space`` that keeps ``m`` off its
-    boundary, for the first margin ``m`` that connects them: a visibility graph over the
-    vertices of ``space`` eroded by ``m`` (mitred), searched by Dijkstra; a start or goal closer
-    than ``m`` to the boundary is joined straight to the nearest eroded point.  None when no
-    margin connects them.
-
-    Examples
-    --------
-    >>> from shapely.geometry import box
-    >>> free = box(0, 0, 10, 10).difference(box(4, 0, 6, 6))
-    >>> [[round(float(v), 6) for v in p] for p in _clear_path((1, 1), (9, 1), free, (1.0,))]
-    [[1.0, 1.0], [3.0, 7.0], [7.0, 7.0], [9.0, 1.0]]
-    """
-    import heapq as hq
-
-    import shapely
-    from shapely.geometry import LineString, Point
-    from shapely.ops import nearest_points
-
-    from ..workspace.cells import polygons_of
-
-    st = np.asarray(start, float)
-    gl = np.asarray(goal, float)
-    for m in margins:
-        E = space.buffer(-m, join_style="mitre")
-        if E.is_empty:
-            continue
-        ends = []
-        for p in (st, gl):
-            P = Point(*p)
-            q = p if E.covers(P) else np.asarray(nearest_points(E, P)[0].coords[0])
-            if not space.buffer(1e-9).covers(LineString([tuple(p), tuple(q)]) if
-                                             np.hypot(*(q - p)) > 1e-12 else P):
-                break
-            ends.append(q)
-        if len(ends) < 2:
-            continue
-        comp = next((c for c in polygons_of(E) if c.distance(Point(*ends[0])) <= 1e-9), None)
-        if comp is None or comp.distance(Point(*ends[1])) > 1e-9:
-            continue
-        # shortest paths bend only at reflex vertices of the free region: those where its
-        # boundary turns right (oriented: the outer ring counter-clockwise, holes clockwise)
-        from shapely.geometry.polygon import orient
-
-        comp = orient(comp, sign=1.0)
-        verts = []
-        for r in [comp.exterior, *comp.interiors]:
-            R = np.asarray(r.coords)[:-1]
-            if len(R) < 3:
-                continue
-            e1 = R - np.roll(R, 1, axis=0)
-            e2 = np.roll(R, -1, axis=0) - R
-            cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-            verts.append(R[cross < 0])
-        V = np.vstack([ends[0][None], ends[1][None], *verts])
-        if len(V) > max_vertices:
-            return None
-        k = len(V)
-        I, J = np.triu_indices(k, 1)
-        lines = shapely.linestrings(np.stack([V[I], V[J]], axis=1))
-        region = comp.buffer(1e-9 * max(1.0, float(np.max(np.abs(V)))))
-        shapely.prepare(region)
-        ok = shapely.covers(region, lines)
-        w = np.hypot(*(V[I] - V[J]).T)
-        adj: list[list] = [[] for _ in range(k)]
-        for i, j, wij in zip(I[ok], J[ok], w[ok]):
-            adj[i].append((j, wij))
-            adj[j].append((i, wij))
-        dist = {0: 0.0}
-        prev: dict = {}
-        heap = [(0.0, 0)]
-        done = set()
-        while heap:
-            d, i = hq.heappop(heap)
-            if i in done:
-                continue
-            done.add(i)
-            if i == 1:
-                break
-            for j, wij in adj[i]:
-                if d + wij < dist.get(j, np.inf):
-                    dist[j] = d + wij
-                    prev[j] = i
-                    hq.heappush(heap, (d + wij, j))
-        if 1 not in done:
-            continue
-        chain = [1]
-        while chain[-1] != 0:
-            chain.append(prev[chain[-1]])
-        pts = [st] + [V[i] for i in reversed(chain)] + [gl]
-        out = [pts[0]]
-        for p in pts[1:]:
-            if np.hypot(*(p - out[-1])) > 1e-9:
-                out.append(p)
-        return out
-    return None
-
-
-def _clip_portal(segment, eroded: list) -> tuple[np.ndarray, np.ndarray]:
-    """The part of a portal that keeps CORNER_MARGIN (else half, a quarter of it) off the space
-    outside the chain: the longest piece of the segment inside the first non-empty eroded
-    space; the midpoint when none is (a passage narrower than half the margin)."""
-    from shapely.geometry import LineString
-
-    e0, e1 = (np.asarray(v, float) for v in segment)
-    seg = LineString([tuple(e0), tuple(e1)])
-    for E in eroded:
-        if E.is_empty:
-            continue
-        part = seg.intersection(E)
-        lines = [g for g in getattr(part, "geoms", [part]) if g.geom_type == "LineString"
-                 and g.length > 1e-9]
-        if lines:
-            best = max(lines, key=lambda g: g.length)
-            c = np.asarray(best.coords)
-            return c[0], c[-1]
-    mid = 0.5 * (e0 + e1)
-    return mid, mid.copy()
-
-
-def corridor(a, b, allowed, reach: float):
-    """The rectangle aligned with the segment ``[a, b]`` inside ``allowed`` that contains it:
-    ``[-a1, L + a2] x [-w1, w2]`` in the segment's frame (``L`` its length), each side pushed
-    out up to ``reach`` until it meets the outside of ``allowed``: first the two sides beside the
-    segment, then, at that width, the two ends.
-
-    A rectangle is two two-sided rows at right angles: the barrier's best conditioned set (a
-    box in rotated coordinates; nearly parallel or one-sided rows, which general convex cells
-    of a slanted map give, are where the learned controller failed).
-
-    Raises
-    ------
-    _NoCorridor
-        When the segment touches the outside of ``allowed``.
-
-    Examples
-    --------
-    >>> from shapely.geometry import box
-    >>> free = box(0, 0, 10, 10).difference(box(4, 0, 6, 6))
-    >>> R = corridor((1, 8), (9, 8), free, 3.0)
-    >>> [round(v, 6) for v in R.bounds], bool(R.intersection(box(4, 0, 6, 6)).area < 1e-9)
-    ([0.0, 6.0, 10.0, 10.0], True)
-    """
-    from shapely.geometry import Polygon
-
-    from ..workspace.cells import polygons_of
-
-    a = np.asarray(a, float)
-    b = np.asarray(b, float)
-    L = float(np.hypot(*(b - a)))
-    u = (b - a) / L if L > 1e-12 else np.array([1.0, 0.0])
-    v = np.array([-u[1], u[0]])
-
-    def rect(s0, s1, t0, t1):
-        return Polygon([tuple(a + s * u + t * v) for s, t in ((s0, t0), (s1, t0), (s1, t1), (s0, t1))])
-
-    R0 = rect(-reach, L + reach, -reach, reach)
-    B = R0.difference(allowed)
-    tol = 1e-9 * R0.area
-
-    def low(region, coord):
-        """The smallest value of ``coord`` (a function of (s, t)) over B & region."""
-        best = np.inf
-        for q in polygons_of(B.intersection(region)):
-            if q.area <= tol:
-                continue
-            P = np.asarray(q.exterior.coords) - a
-            best = min(best, float(np.min(coord(P @ u, P @ v))))
-        return best
-
-    w2 = min(reach, low(rect(0, L, 0, reach), lambda s, t: t))
-    w1 = min(reach, low(rect(0, L, -reach, 0), lambda s, t: -t))
-    if min(w1, w2) <= 1e-9 * max(1.0, reach):
-        raise _NoCorridor("the segment touches the outside of the allowed space")
-    # a narrower rectangle may reach further past the ends (a wall converging behind the
-    # start): keep the one whose ends are deepest inside
-    best: tuple[float, float, float, float, float] | None = None
-    for f in (1.0, 0.8, 0.6, 0.4):
-        t1, t2 = f * w1, f * w2
-        a1 = min(reach, low(rect(-reach, 0, -t1, t2), lambda s, t: -s))
-        a2 = min(reach, low(rect(L, L + reach, -t1, t2), lambda s, t: s - L))
-        depth = min(a1, a2, t1, t2)
-        if best is None or depth > best[0] * (1 + 1e-9):
-            best = (depth, a1, a2, t1, t2)
-    assert best is not None
-    depth, a1, a2, t1, t2 = best
-    if depth <= 1e-9 * max(1.0, reach):
-        raise _NoCorridor("an end of the segment touches the outside of the allowed space")
-    return rect(-a1, L + a2, -t1, t2)
-
-
 def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0, x_start,
                      q0, s0, first, other_rows, speed, C, track_point=None):
     """Stages along the shortest path through the searched cells, each with a convex corridor
@@ -951,10 +650,7 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
     cell around the point is a square of side ``1.2 eps``: as a safe set it held the point
     ``0.6 eps`` from four faces, and the portal into it was a strip as thin)."""
     track_point = track_point or {}
-    from shapely.geometry import Point
-    from shapely.ops import nearest_points, unary_union
 
-    from ..systems import Reference
     from .planner import Stage
 
     G = ws.graph
@@ -1034,7 +730,7 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
         node = steps[i1][3]
         dst = (node[0], node[1])
         for ca, cb in zip(chain, chain[1:]):
-            e0, e1 = _clip_portal(G.edges[ca, cb]["segment"], chain_space(qs, dst))
+            e0, e1 = clip_portal(G.edges[ca, cb]["segment"], chain_space(qs, dst))
             mid = 0.5 * (e0 + e1)
             d = mid - cells[ca].centre
             left_first = d[0] * (e0[1] - mid[1]) - d[1] * (e0[0] - mid[0]) > 0
@@ -1048,9 +744,9 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
         if is_track:
             goal_pt = np.asarray(track_point[steps[i1][2]], float)
         space = whole_space(qs, dst)
-        pts = _clear_path(here, goal_pt, space, [CORNER_MARGIN * f for f in (1, 0.5, 0.25, 0.125)])
+        pts = clear_path(here, goal_pt, space, [CORNER_MARGIN * f for f in (1, 0.5, 0.25, 0.125)])
         if pts is None:  # a passage narrower than the margin: the shortest path in the cells
-            pts = [p for p, _ in _funnel(here, goal_pt, portals)]
+            pts = [p for p, _ in funnel(here, goal_pt, portals)]
         hops = []
         for u_, v_ in zip(pts, pts[1:]):
             k = max(1, int(np.ceil(float(np.hypot(*(v_ - u_))) / MAX_HOP - 1e-9)))
@@ -1069,7 +765,7 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
     corr = [corridor(a, b, allowed(src, src if ai is not None and steps[ai][0] == "track"
                                    else dst), reach) for a, b, src, dst, ai in pieces]
     if not corr[0].buffer(-1e-9).contains(Point(*p0)):
-        raise _NoCorridor("the start is on the boundary of the first corridor")
+        raise NoCorridor("the start is on the boundary of the first corridor")
     stages: list = []
     path = [(q0, s0)]
     letter_before = cell_letter[steps[0][1]]
@@ -1082,8 +778,8 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
             p = mission.predicates[nm]
             let = cell_letter[steps[ai][1]] | {nm}
             if not S_k.buffer(-1e-9).contains(Point(*track_point[nm])):
-                raise _NoCorridor("the tracking point is on the boundary of its corridor")
-            safe = _safe_set(S_k, pos, n, other_rows, sim, mission, f"stage {len(stages) + 1}")
+                raise NoCorridor("the tracking point is on the boundary of its corridor")
+            safe = _safe_set(S_k, pos, n, other_rows, mission)
             stages.append(Stage(
                 index=len(stages) + 1, source=src[0], target=dst[0], safe_source=src[1],
                 safe_target=dst[1], letter=let, goal=nm, trajectory=p.trajectory,
@@ -1092,7 +788,7 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
                 avoid=tuple(sorted(ws.implicit)), stay_guard=_guard(C, src[0], src[0]),
                 guard=_guard(C, src[0], dst[0]),
                 weight=float(np.hypot(*(np.asarray(track_point[nm]) - x_prev))),
-                steps=(let,), cells=tuple(sorted(_cells_in(S_k, ws))),
+                steps=(let,), cells=tuple(sorted(cells_in(S_k, ws))),
                 position_states=tuple(pos)))
             letter_before = let
             if dst != path[-1]:
@@ -1107,14 +803,12 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
                 I = I.intersection(cells[steps[ai][1]].polygon)
             d0 = float(I.exterior.distance(Point(*b))) if I.covers(Point(*b)) else 0.0
             h = 0.5 * MAX_HOP
-            from shapely.geometry import box as _box
-
-            J = I.intersection(_box(b[0] - h, b[1] - h, b[0] + h, b[1] + h))
-            wp, rho = _chebyshev2(J)
+            J = I.intersection(box(b[0] - h, b[1] - h, b[0] + h, b[1] + h))
+            wp, rho = inscribed_disc(J)
             if rho <= 1e-9:
-                raise _NoCorridor("consecutive corridors do not overlap")
+                raise NoCorridor("consecutive corridors do not overlap")
             arrival = ARRIVAL_FRACTION * rho
-        safe = _safe_set(S_k, pos, n, other_rows, sim, mission, f"stage {len(stages) + 1}")
+        safe = _safe_set(S_k, pos, n, other_rows, mission)
         z = rest_point(safe, {pos[0]: float(wp[0]), pos[1]: float(wp[1])})
         if ai is not None:
             let = cell_letter[steps[ai][1]]
@@ -1133,7 +827,7 @@ def _corridor_stages(mission, ws, steps, cell_letter, ok_cell, stepC, stepS, p0,
             avoid=tuple(sorted(ws.implicit)), stay_guard=_guard(C, src[0], src[0]),
             guard=_guard(C, src[0], dst[0]), weight=float(np.hypot(*(wp - x_prev))),
             steps=(let,), waypoint=np.asarray(wp, float), arrival_radius=arrival,
-            cells=tuple(sorted(_cells_in(S_k, ws))), position_states=tuple(pos),
+            cells=tuple(sorted(cells_in(S_k, ws))), position_states=tuple(pos),
             speed_states=speed))
         if ai is not None:
             letter_before = let
@@ -1166,8 +860,6 @@ def _letter_costs(letters: list, geom: dict, live, accepting, stepC) -> dict:
     >>> round(g[(1, "a")], 6), round(g[(0, "a")], 6)  # in a, b still to visit: 8 m away
     (8.0, 8.0)
     """
-    import math
-
     n = len(letters)
     D = np.zeros((n, n))
     for i, a in enumerate(letters):
@@ -1261,8 +953,6 @@ def _subdivide(stages: list, x_start, pos, cell_letter) -> list:
                 p = here + (wp - here) * (j / k)
                 zj = z.copy()
                 zj[pos] = p
-                from ..systems import Reference
-
                 if not st.safe_set.contains(zj):
                     continue
                 out.append(dataclasses.replace(
@@ -1292,8 +982,6 @@ def _needs_final(steps, st) -> bool:
 
 
 def _guard(C, a, b):
-    from ..logic.syntax import FALSE
-
     try:
         return C.guard(a, b)
     except Exception:  # noqa: BLE001 - an automaton without that edge
@@ -1305,16 +993,8 @@ def _where(mission, key: str) -> dict:
     return {"path": mission.path, "key": key, "line": line, "column": col}
 
 
-def _cells_in(poly, ws) -> list[int]:
-    return [c.index for c in ws.cells if poly.intersection(c.polygon).area > 1e-9 * c.polygon.area]
-
-
 def _simplify(sets: list[dict], steps, cells, cell_letter, p0) -> list[dict]:
     """Drop sets contained in a neighbour (keeping events) and merge runs of one letter."""
-    from shapely.geometry import Point
-    from shapely.ops import unary_union
-
-    from ..workspace.cells import is_convex
 
     def contains(a, b) -> bool:
         return a.buffer(1e-9 * max(1.0, a.length)).covers(b)
@@ -1358,7 +1038,6 @@ def _simplify(sets: list[dict], steps, cells, cell_letter, p0) -> list[dict]:
                 out[-1] = {"poly": hull, "steps": a["steps"] | st["steps"], "events": []}
                 continue
         out.append(st)
-    del is_convex
     return out
 
 
@@ -1366,8 +1045,6 @@ def _other_rows(mission, ws, kept: set[str]):
     """(A, lower, upper, names) of the rows over non-position states that the stages keep: the
     rows of the regions of the inside predicates under ``G`` that do not touch the position
     states (e.g. an arena's velocity bounds)."""
-    from ..workspace.model import PolygonRegion
-
     rows, lo, hi, labels = [], [], [], []
     pos = list(ws.states)
     for nm in sorted(kept):
@@ -1385,45 +1062,9 @@ def _other_rows(mission, ws, kept: set[str]):
     return rows, lo, hi, labels
 
 
-def _safe_set(poly, pos, n, other_rows, sim, mission, what: str):
-    """The stage's Polytope: the convex set's edges in the position states, the other rows, and
-    wide bounds for the states nothing constrains."""
-    from ..systems import Polytope
-    from ..workspace.cells import halfplanes
-
-    N, d = halfplanes(poly)
-    span = float(max(poly.bounds[2] - poly.bounds[0], poly.bounds[3] - poly.bounds[1]))
-    verts = np.asarray(poly.exterior.coords)[:-1]
-    # parallel opposite edges make one two-sided row (a rectangle is a box: two rows); the
-    # other edges get a second bound WIDE set sizes beyond its far side
-    rows2, lo2, hi2 = [], [], []
-    used = [False] * len(d)
-    for i in range(len(d)):
-        if used[i]:
-            continue
-        used[i] = True
-        partner = next((j for j in range(i + 1, len(d)) if not used[j]
-                        and np.allclose(N[j], -N[i], atol=1e-9)), None)
-        if partner is not None:
-            used[partner] = True
-            rows2.append(N[i])
-            lo2.append(-d[partner])
-            hi2.append(d[i])
-        else:
-            rows2.append(N[i])
-            lo2.append(float(np.min(verts @ N[i])) - WIDE * span - 1e-6)
-            hi2.append(d[i])
-    A = np.zeros((len(rows2), n))
-    A[:, pos] = np.array(rows2)
-    lo, d = np.array(lo2), np.array(hi2)
-    names = [f"cell edge {i}" for i in range(len(d))]
-    rows, l2, h2, n2 = other_rows
-    if rows:
-        A = np.vstack([A, np.array(rows)])
-        lo = np.r_[lo, l2]
-        d = np.r_[d, h2]
-        names += list(n2)
-    P = Polytope(A, lo, d, names=names)
-    if not P.is_full_rank and sim.free_state_bound is not None:  # else: identity rows (barrier)
-        P = P.with_bounds_for_free_states(sim.free_state_bound, state_names=mission.state_names)
-    return P
+def _safe_set(poly, pos, n, other_rows, mission):
+    """The stage's Polytope of a convex polygon (:func:`ltlplan.workspace.geometry.polygon_polytope`)
+    with the mission's ``simulation.free_state_bound``."""
+    return polygon_polytope(poly, pos, n, other_rows,
+                            free_state_bound=mission.simulation.free_state_bound,
+                            state_names=mission.state_names)

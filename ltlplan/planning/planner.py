@@ -68,14 +68,22 @@ Examples
 from __future__ import annotations
 
 import json
+import math
+import os
 from dataclasses import dataclass
 from typing import Any
 
 import networkx as nx
 import numpy as np
 
-from ..errors import ControllerError, MissionError, NoAcceptingPathError
+from ..automata.translate import translate
+from ..errors import ControllerError, InvalidArgumentError, MissionError, NoAcceptingPathError
+from ..logic.printing import to_string
 from ..logic.syntax import FALSE, Formula
+from ..systems import Polytope, Reference
+from ..workspace.model import (WorkspaceError, build_workspace, implicit_obstacles, kept_false,
+                               kept_true, moving_tracks, region_columns)
+from .geometric import plan_on_workspace, rest_point
 from .letters import (DEFAULT_MAX_LETTERS, default_exclusive, format_letter, formula_atoms,
                       letter_key, producible_letters, uses_next)
 from .weights import (GRID_POINTS, STAGE_COST, STAY_COST, region_distance, time_grid,
@@ -89,10 +97,6 @@ _SINK = ("__sink__",)
 def _fmt(formula: Formula | None) -> str | None:
     if formula is None:
         return None
-    try:
-        from ..logic.printing import to_string
-    except ImportError:  # pragma: no cover - front end not installed
-        return repr(formula)
     return to_string(formula)
 
 
@@ -380,8 +384,6 @@ def _common_true(letters) -> frozenset:
 
 def _centre(poly) -> np.ndarray:
     """Centre of a polytope; states that no row constrains are set to 0."""
-    from ..systems import Polytope
-
     cols = np.any(poly.A != 0, axis=0)
     if np.all(cols):
         return np.asarray(poly.interior_point(), dtype=float)
@@ -400,9 +402,6 @@ def _goal_centre(mission, goal_names, group) -> np.ndarray:
     other state gets its rest value 0, or the closest value strictly inside the intersection
     (:func:`ltlplan.planning.geometric.rest_point`).  The Chebyshev centre of the whole
     intersection is degenerate in those states (any velocity the arena allows, any heading)."""
-    from ..systems import Polytope
-    from .geometric import rest_point
-
     P = _intersection(mission, group)
     goal_rows = [mission.regions[mission.predicates[nm].region] for nm in sorted(goal_names)]
     cols = np.zeros(P.n, dtype=bool)
@@ -450,32 +449,28 @@ _WS_CACHE: dict = {}
 
 def _planar_inside(mission, name: str) -> bool:
     """Whether ``name`` is an inside predicate whose region lies in exactly two states."""
-    from ..workspace.model import _region_columns
-
     p = mission.predicates.get(name)
     if p is None or p.kind != "inside":
         return False
     region = mission.regions.get(p.region)
-    return region is not None and len(_region_columns(region)) == 2
+    return region is not None and len(region_columns(region)) == 2
 
 
 def _monitored_only(mission) -> list[str]:
     """Inside predicates of planar regions that the safe formula mentions without keeping them
     true or false under ``G`` (``G !(a & b)``, ``G (a -> X !b)``): without a workspace the
     planner cannot keep the way between stage ends out of them; their names, sorted."""
-    from ..workspace.model import _kept_false, _kept_true, _region_columns
-
     safe = mission.specification.safe
     if safe is None:
         return []
-    plain = _kept_true(safe) | _kept_false(safe)
+    plain = kept_true(safe) | kept_false(safe)
     out = []
     for nm in sorted(formula_atoms(safe) - plain):
         p = mission.predicates.get(nm)
         if p is None or p.kind != "inside":
             continue
         region = mission.regions.get(p.region)
-        if region is not None and len(_region_columns(region)) == 2:
+        if region is not None and len(region_columns(region)) == 2:
             out.append(nm)
     return out
 
@@ -490,8 +485,6 @@ def workspace_of(mission):
     hit = _WS_CACHE.get(key)
     if hit is not None and hit[0] is mission:
         return hit[1]
-    from ..workspace.model import WorkspaceError, build_workspace
-
     spec = mission.specification
     try:
         ws = build_workspace(None, state_names=mission.state_names, regions=mission.regions,
@@ -511,10 +504,9 @@ def workspace_of(mission):
 def _check_plan_arguments(mission, start, t0, letter):
     """The arguments of :func:`plan` checked: a Mission (or a mission file, loaded), ``start`` a
     pair, ``t0`` a finite number, ``letter`` a set of predicate names; TypeError/ltlplan errors."""
-    import math
-    import os
-
     if isinstance(mission, (str, os.PathLike)):
+        # mission/ sits above planning/ (its model imports the predicates): loading a file here
+        # is a convenience, imported on use so that no module-level import goes back up
         from ..mission.loader import load_mission
 
         mission = load_mission(mission)
@@ -526,8 +518,6 @@ def _check_plan_arguments(mission, start, t0, letter):
     if isinstance(t0, bool) or not isinstance(t0, (int, float, np.integer, np.floating)):
         raise TypeError(f"t0 must be a number (the time reached, in s), got {type(t0).__name__}")
     if not math.isfinite(float(t0)):
-        from ..errors import InvalidArgumentError
-
         raise InvalidArgumentError(f"t0 must be finite, got {t0!r}")
     if letter is not None:
         if isinstance(letter, (str, bytes)) or not isinstance(letter, (set, frozenset, list, tuple)) \
@@ -578,9 +568,6 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
     --------
     See the module docstring.
     """
-    from ..automata.translate import translate
-    from ..systems import Reference
-
     mission, start, t0, letter = _check_plan_arguments(mission, start, t0, letter)
     spec = mission.specification
     sim = mission.simulation
@@ -596,8 +583,6 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
                                **_where(mission, key))
     ws = workspace_of(mission)
     if ws is not None:
-        from .geometric import plan_on_workspace
-
         return plan_on_workspace(mission, ws, start=start, x0=x0, t0=t0, letter=letter,
                                  stage_cost=stage_cost, names=names)
     exclusive = (default_exclusive(mission.predicates) if spec.exclusive is None
@@ -605,8 +590,6 @@ def plan(mission, *, start: tuple[Any, Any] | None = None, x0: Any = None, t0: f
     extra: set[str] = set()
     for c in spec.constraints:
         extra |= formula_atoms(c) & set(mission.predicates)
-    from ..workspace.model import implicit_obstacles, moving_tracks
-
     obstacles = implicit_obstacles(spec.safe, mission.predicates, mission.regions)
     if obstacles:
         moving = moving_tracks(mission.predicates, mission.trajectories, spec.cosafe, spec.safe)

@@ -34,13 +34,21 @@ True
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from typing import Any
 
 import networkx as nx
 import numpy as np
+import shapely
+from scipy.optimize import linprog
+from shapely.geometry import box
+from shapely.geometry.polygon import orient
+from shapely.ops import linemerge, unary_union
+from shapely.strtree import STRtree
 
-__all__ = ["Cell", "decompose", "cell_graph", "halfplanes", "is_convex", "polygons_of"]
+__all__ = ["Cell", "decompose", "cell_graph", "halfplanes", "is_convex", "polygons_of",
+           "chebyshev_disc", "make_cell"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,8 +119,6 @@ def halfplanes(poly) -> tuple[np.ndarray, np.ndarray]:
     >>> sorted(zip((N.round(12) + 0.0).tolist(), d.round(12).tolist()))[:2]
     [([-1.0, 0.0], 0.0), ([0.0, -1.0], 0.0)]
     """
-    from shapely.geometry.polygon import orient
-
     hull = orient(poly.convex_hull, sign=1.0)
     pts = np.asarray(hull.exterior.coords)[:-1]
     normals: list[np.ndarray] = []
@@ -131,7 +137,7 @@ def halfplanes(poly) -> tuple[np.ndarray, np.ndarray]:
     return np.array(normals), np.array(offsets)
 
 
-def _chebyshev(N: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, float]:
+def chebyshev_disc(N: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, float]:
     """Centre and radius of the largest disc in ``{p : N p <= d}`` (unit rows ``N``, bounded).
 
     The linear programme ``max r : N p + r <= d`` in three variables has its optimum at a
@@ -143,7 +149,7 @@ def _chebyshev(N: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, float]:
     Examples
     --------
     >>> N = np.array([[1.0, 0], [-1, 0], [0, 1], [0, -1]])
-    >>> c, r = _chebyshev(N, np.array([4.0, 0, 1, 0]))  # the rectangle [0, 4] x [0, 1]
+    >>> c, r = chebyshev_disc(N, np.array([4.0, 0, 1, 0]))  # the rectangle [0, 4] x [0, 1]
     >>> c.tolist(), r
     ([2.0, 0.5], 0.5)
     """
@@ -166,8 +172,6 @@ def _chebyshev(N: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, float]:
                 r = float(np.max(X[:, 2]))
                 best = X[X[:, 2] >= r - 1e-9 * scale]
                 return best[:, :2].mean(axis=0), r
-    from scipy.optimize import linprog
-
     A = np.hstack([N, np.ones((k, 1))])
     res = linprog([0.0, 0.0, -1.0], A_ub=A, b_ub=d, bounds=[(None, None)] * 2 + [(0, None)],
                   method="highs")
@@ -183,19 +187,15 @@ _TRIPLES: dict[int, list[tuple[int, int, int]]] = {}
 
 def _triples(k: int) -> list[tuple[int, int, int]]:
     if k not in _TRIPLES:
-        import itertools
-
         _TRIPLES[k] = list(itertools.combinations(range(k), 3))
     return _TRIPLES[k]
 
 
 def make_cell(index: int, poly, label: frozenset) -> Cell:
     """A :class:`Cell` from a convex polygon (normals, offsets, Chebyshev centre)."""
-    from shapely.geometry.polygon import orient
-
     poly = orient(poly.convex_hull, sign=1.0)
     N, d = halfplanes(poly)
-    c, r = _chebyshev(N, d)
+    c, r = chebyshev_disc(N, d)
     return Cell(index=index, polygon=poly, label=frozenset(label), normals=N, offsets=d,
                 centre=c, radius=r)
 
@@ -206,9 +206,6 @@ def _merge_convex(pieces: list, tol: float) -> list:
     Neighbours (pieces sharing a boundary segment) are joined whenever their union is convex,
     thinnest pieces first (so that slivers of the grid join a neighbour before the neighbour
     grows past them), then longest shared segment first."""
-    from shapely.ops import unary_union
-    from shapely.strtree import STRtree
-
     n = len(pieces)
     parent = list(range(n))
     shape = {i: pieces[i] for i in range(n)}
@@ -252,9 +249,6 @@ def _grid(P, tol_area: float) -> list:
     """Convex parts of a polygon cut by vertical and horizontal lines through all of its
     vertices (no vertex lies inside a grid rectangle, so each component of rectangle & P is
     convex: a rectangle cut by chords)."""
-    import shapely
-    from shapely.geometry import box
-
     xset: set[float] = set()
     yset: set[float] = set()
     for ring in [P.exterior, *P.interiors]:
@@ -303,9 +297,6 @@ def decompose(bounds, obstacles, regions, *, min_area: float | None = None,
     list of Cell
         Indexed 0.. in a deterministic order (pieces in region order, then by position).
     """
-    import shapely
-    from shapely.ops import unary_union
-
     tol_area = min_area if min_area is not None else 1e-12 * bounds.area
     free = bounds.difference(unary_union(list(obstacles))) if obstacles else bounds
     pieces: list[tuple[Any, frozenset[str]]] = [(p, frozenset()) for p in polygons_of(free)
@@ -347,9 +338,6 @@ def cell_graph(cells: list[Cell], *, min_length: float = 1e-9) -> nx.Graph:
     ``segment`` ((x, y), (x, y)), ``midpoint``, ``length``, ``weight`` (centre -> midpoint ->
     centre).
     """
-    from shapely.ops import linemerge
-    from shapely.strtree import STRtree
-
     G = nx.Graph()
     for c in cells:
         G.add_node(c.index, label=sorted(c.label), centre=c.centre.tolist(),

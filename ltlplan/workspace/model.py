@@ -33,11 +33,17 @@ from types import MappingProxyType
 from typing import Any, Mapping
 
 import numpy as np
+import shapely
+from shapely.geometry import Point, Polygon, box
+from shapely.ops import unary_union
+from shapely.validation import explain_validity
 
+from ..logic.syntax import Always, And, Atom, Not, iter_subformulas
 from .cells import Cell, cell_graph, decompose
 
 __all__ = ["Workspace", "PolygonRegion", "WorkspaceError", "build_workspace", "planar_polygon",
-           "implicit_obstacles", "clip_rows"]
+           "implicit_obstacles", "clip_rows", "kept_true", "kept_false", "region_columns",
+           "moving_tracks"]
 
 
 class WorkspaceError(Exception):
@@ -73,8 +79,6 @@ class PolygonRegion:
 
     def margin(self, x) -> np.ndarray | float:
         """Signed distance of the position of ``x`` to the boundary (positive inside)."""
-        import shapely
-
         x = np.asarray(x, dtype=float)
         pts = x[..., list(self.states)].reshape(-1, 2)
         P = shapely.points(pts)
@@ -138,8 +142,6 @@ class Workspace:
                       regions: Mapping[str, Any], clearance: float = 0.0, implicit=(),
                       refinements: Mapping[str, Any] | None = None) -> "Workspace":
         """Inflate the obstacles, decompose the free space, build the cell graph."""
-        from shapely.geometry import box
-
         xmin, xmax, ymin, ymax = (float(v) for v in bounds)
         B = box(xmin, ymin, xmax, ymax)
         inflated = {k: (p.buffer(clearance, join_style="mitre", mitre_limit=4.0) if clearance > 0
@@ -164,8 +166,6 @@ class Workspace:
     @property
     def box(self):
         """The bounds as a shapely box."""
-        from shapely.geometry import box
-
         xmin, xmax, ymin, ymax = self.bounds
         return box(xmin, ymin, xmax, ymax)
 
@@ -186,9 +186,6 @@ class Workspace:
 
     def obstacle_distance(self, points) -> np.ndarray:
         """Distance from each point (T, 2) to the nearest obstacle as written (0 inside)."""
-        import shapely
-        from shapely.ops import unary_union
-
         pts = np.atleast_2d(np.asarray(points, dtype=float))
         if not self.obstacles:
             return np.full(len(pts), np.inf)
@@ -221,8 +218,6 @@ class Workspace:
 
 def clip_rows(bounds, A2: np.ndarray, lower: np.ndarray, upper: np.ndarray):
     """The polygon ``{p in bounds : lower <= A2 p <= upper}`` (shapely; may be empty)."""
-    from shapely.geometry import Polygon
-
     xmin, xmax, ymin, ymax = bounds
     pts = [np.array(v, float) for v in ((xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax))]
     for a, lo, hi in zip(A2, lower, upper):
@@ -261,10 +256,8 @@ def planar_polygon(region, states: tuple[int, ...], bounds) -> tuple[Any, bool]:
     return poly, bool(other.any())
 
 
-def _kept_false(safe) -> set[str]:
+def kept_false(safe) -> set[str]:
     """Atoms p with a top-level ``G (... & !p & ...)`` conjunct in the safe formula."""
-    from ..logic.syntax import Always, And, Atom, Not
-
     out: set[str] = set()
 
     def conj(f):
@@ -284,10 +277,8 @@ def _kept_false(safe) -> set[str]:
     return out
 
 
-def _kept_true(safe) -> set[str]:
+def kept_true(safe) -> set[str]:
     """Atoms p with a top-level ``G (... & p & ...)`` conjunct in the safe formula."""
-    from ..logic.syntax import Always, And, Atom
-
     out: set[str] = set()
     if safe is None:
         return out
@@ -305,7 +296,8 @@ def _kept_true(safe) -> set[str]:
     return out
 
 
-def _region_columns(region) -> tuple[int, ...]:
+def region_columns(region) -> tuple[int, ...]:
+    """The states a region constrains (its rows' non-zero columns, a polygon's plane)."""
     if isinstance(region, PolygonRegion):
         return tuple(region.states)
     return tuple(int(i) for i in np.flatnonzero(np.any(np.asarray(region.A) != 0, axis=0)))
@@ -325,11 +317,11 @@ def implicit_obstacles(safe, predicates: Mapping, regions: Mapping) -> dict[str,
     {'obs': (0, 1)}
     """
     out: dict[str, tuple[int, ...]] = {}
-    for name in sorted(_kept_false(safe)):
+    for name in sorted(kept_false(safe)):
         p = predicates.get(name)
         if p is None or p.kind != "inside":
             continue
-        cols = _region_columns(regions[p.region])
+        cols = region_columns(regions[p.region])
         if len(cols) == 2:
             out[name] = cols
     return out
@@ -370,9 +362,6 @@ def build_workspace(section: Mapping | None, *, state_names, regions: Mapping, p
         inside an obstacle, a goal region covered by obstacles, implicit obstacles in
         different planes...
     """
-    from shapely.geometry import Polygon, box
-    from shapely.validation import explain_validity
-
     names = tuple(state_names)
     implicit = implicit_obstacles(safe, predicates, regions)
     nonconvex = {k: r for k, r in regions.items() if isinstance(r, PolygonRegion)}
@@ -380,54 +369,93 @@ def build_workspace(section: Mapping | None, *, state_names, regions: Mapping, p
         return None
     if section is None and moving_tracks(predicates, trajectories, safe, cosafe):
         return None  # the cells cannot hold a moving reference: the old planner monitors them
-    # -- the plane
-    if section is not None:
-        states = tuple(names.index(s) for s in section["states"])
-    elif implicit:
-        planes = sorted(set(implicit.values()))
-        if len(planes) > 1:
-            which = ", ".join(f"{k} ({names[a]}, {names[b]})" for k, (a, b) in implicit.items())
-            raise WorkspaceError(f"the implicit obstacles (G !p) lie in different planes: {which}",
-                                 key="specification.safe",
-                                 hint="add a workspace: section naming the two position states")
-        states = planes[0]
-    else:
-        states = next(iter(nonconvex.values())).states
+    states = _plane_states(section, names, implicit, nonconvex)
     plane = (names[states[0]], names[states[1]])
-    # -- bounds
     if section is not None:
         bd = section["bounds"]
         bounds = (*bd[plane[0]], *bd[plane[1]])
     else:
         bounds = _implicit_bounds(states, regions, predicates, safe, x0)
     B = box(bounds[0], bounds[2], bounds[1], bounds[3])
-    # -- obstacles
-    obstacles: dict[str, Any] = {}
-    if section is not None:
-        for k, spec in section["obstacles"].items():
-            key = f"workspace.obstacles.{k}"
-            if "polygon" in spec:
-                poly = Polygon([tuple(v) for v in spec["polygon"]])
-                if not poly.is_valid or poly.area <= 0:
-                    raise WorkspaceError(f"obstacle `{k}` is not a simple polygon: "
-                                         f"{explain_validity(poly)}", key=f"{key}.polygon",
-                                         hint="list the vertices in order around the boundary, "
-                                              "without crossing edges")
-            else:
-                b = spec["box"]
-                poly = box(b[plane[0]][0], b[plane[1]][0], b[plane[0]][1], b[plane[1]][1])
-            if not B.buffer(1e-9).covers(poly):
-                raise WorkspaceError(f"obstacle `{k}` is not inside the workspace bounds "
-                                     f"{list(bounds)}", key=key,
-                                     hint="clip the obstacle to the bounds or widen the bounds")
-            obstacles[k] = poly
+    obstacles = _section_obstacles(section, plane, bounds, B)
     for k in implicit:
         region = regions[predicates[k].region]
         poly = _polygon_obstacle(region, states, bounds)
         if poly is not None and not poly.is_empty:
             obstacles[k] = poly
     clearance = float(section["clearance"]) if section is not None else 0.0
-    # -- label regions (the planar ones, except obstacles)
+    label_regions = _label_regions(regions, predicates, implicit, states, names, plane, bounds, B)
+    refinements = _track_refinements(predicates, trajectories, states)
+    ws = Workspace.from_geometry(states, plane, bounds, obstacles=obstacles, regions=label_regions,
+                                 clearance=clearance, implicit=tuple(implicit),
+                                 refinements=refinements)
+    if x0 is not None and ws.cells and ws.locate(np.asarray(x0, float)[list(states)],
+                                                  margin=1e-6) is None:
+        # the start lies on a cut line: a small square around it refines the cells, so that
+        # it lies strictly inside one cell
+        p0 = np.asarray(x0, float)[list(states)]
+        blocked = unary_union([B.exterior] + [o.buffer(clearance, join_style="mitre", mitre_limit=4.0)
+                                              if clearance > 0 else o for o in obstacles.values()])
+        h = 0.3 * float(blocked.distance(_point(p0)))
+        h = min(h, 0.02 * max(bounds[1] - bounds[0], bounds[3] - bounds[2]))
+        if h > 0:
+            refinements["start"] = box(p0[0] - h, p0[1] - h, p0[0] + h, p0[1] + h)
+            ws = Workspace.from_geometry(states, plane, bounds, obstacles=obstacles,
+                                         regions=label_regions, clearance=clearance,
+                                         implicit=tuple(implicit), refinements=refinements)
+    if not ws.cells:
+        raise WorkspaceError("the obstacles cover the whole workspace: no free space is left",
+                             key="workspace" if section is not None else "specification.safe")
+    if x0 is not None:
+        _check_start(ws, np.asarray(x0, float)[list(states)], implicit, plane, bounds, B, clearance)
+    _check_goals(ws, cosafe, predicates, label_regions, B)
+    return ws
+
+
+def _plane_states(section, names, implicit, nonconvex) -> tuple[int, ...]:
+    """The indices of the two position states: the section's, the implicit obstacles' plane, or
+    the first non-convex polygon region's."""
+    if section is not None:
+        return tuple(names.index(s) for s in section["states"])
+    if implicit:
+        planes = sorted(set(implicit.values()))
+        if len(planes) > 1:
+            which = ", ".join(f"{k} ({names[a]}, {names[b]})" for k, (a, b) in implicit.items())
+            raise WorkspaceError(f"the implicit obstacles (G !p) lie in different planes: {which}",
+                                 key="specification.safe",
+                                 hint="add a workspace: section naming the two position states")
+        return planes[0]
+    return next(iter(nonconvex.values())).states
+
+
+def _section_obstacles(section, plane, bounds, B) -> dict[str, Any]:
+    """The obstacles of the ``workspace:`` section as polygons, checked."""
+    obstacles: dict[str, Any] = {}
+    if section is None:
+        return obstacles
+    for k, spec in section["obstacles"].items():
+        key = f"workspace.obstacles.{k}"
+        if "polygon" in spec:
+            poly = Polygon([tuple(v) for v in spec["polygon"]])
+            if not poly.is_valid or poly.area <= 0:
+                raise WorkspaceError(f"obstacle `{k}` is not a simple polygon: "
+                                     f"{explain_validity(poly)}", key=f"{key}.polygon",
+                                     hint="list the vertices in order around the boundary, "
+                                          "without crossing edges")
+        else:
+            b = spec["box"]
+            poly = box(b[plane[0]][0], b[plane[1]][0], b[plane[0]][1], b[plane[1]][1])
+        if not B.buffer(1e-9).covers(poly):
+            raise WorkspaceError(f"obstacle `{k}` is not inside the workspace bounds "
+                                 f"{list(bounds)}", key=key,
+                                 hint="clip the obstacle to the bounds or widen the bounds")
+        obstacles[k] = poly
+    return obstacles
+
+
+def _label_regions(regions, predicates, implicit, states, names, plane, bounds, B) -> dict[str, Any]:
+    """The planar polygons of the regions that label the cells (every planar region except the
+    implicit obstacles'), checked to lie in the plane and the bounds."""
     label_regions: dict[str, Any] = {}
     for rname, region in regions.items():
         if rname in {predicates[k].region for k in implicit}:
@@ -446,6 +474,11 @@ def build_workspace(section: Mapping | None, *, state_names, regions: Mapping, p
                                      f"{list(bounds)}", key=f"regions.{rname}")
         if not poly.is_empty:
             label_regions[rname] = poly
+    return label_regions
+
+
+def _track_refinements(predicates, trajectories, states) -> dict[str, Any]:
+    """A square of side ``1.2 eps`` around each constant tracking reference in the plane."""
     refinements = {}
     for pname, p in predicates.items():
         if p.kind != "track" or trajectories is None:
@@ -457,43 +490,27 @@ def build_workspace(section: Mapping | None, *, state_names, regions: Mapping, p
         c = np.asarray(ref.z0, float)[list(states)]
         h = 0.6 * float(p.epsilon)
         refinements[pname] = box(c[0] - h, c[1] - h, c[0] + h, c[1] + h)
-    ws = Workspace.from_geometry(states, plane, bounds, obstacles=obstacles, regions=label_regions,
-                                 clearance=clearance, implicit=tuple(implicit),
-                                 refinements=refinements)
-    if x0 is not None and ws.cells and ws.locate(np.asarray(x0, float)[list(states)],
-                                                  margin=1e-6) is None:
-        # the start lies on a cut line: a small square around it refines the cells, so that
-        # it lies strictly inside one cell
-        p0 = np.asarray(x0, float)[list(states)]
-        from shapely.ops import unary_union
+    return refinements
 
-        blocked = unary_union([B.exterior] + [o.buffer(clearance, join_style="mitre", mitre_limit=4.0)
-                                              if clearance > 0 else o for o in obstacles.values()])
-        h = 0.3 * float(blocked.distance(_point(p0)))
-        h = min(h, 0.02 * max(bounds[1] - bounds[0], bounds[3] - bounds[2]))
-        if h > 0:
-            refinements["start"] = box(p0[0] - h, p0[1] - h, p0[0] + h, p0[1] + h)
-            ws = Workspace.from_geometry(states, plane, bounds, obstacles=obstacles,
-                                         regions=label_regions, clearance=clearance,
-                                         implicit=tuple(implicit), refinements=refinements)
-    if not ws.cells:
-        raise WorkspaceError("the obstacles cover the whole workspace: no free space is left",
-                             key="workspace" if section is not None else "specification.safe")
-    # -- checks
-    if x0 is not None:
-        p0 = np.asarray(x0, float)[list(states)]
-        for k, poly in ws.inflated.items():
-            if poly.buffer(0).covers(_point(p0)):
-                key = f"workspace.obstacles.{k}" if k in ws.obstacles and k not in implicit \
-                    else f"predicates.{k}"
-                what = "inside" if ws.obstacles[k].covers(_point(p0)) else \
-                    f"within the clearance ({clearance:g}) of"
-                raise WorkspaceError(f"the initial position ({plane[0]}, {plane[1]}) = "
-                                     f"{p0.tolist()} is {what} obstacle `{k}`", key="initial_state",
-                                     hint=f"move the start out of `{k}` (see {key})")
-        if not B.covers(_point(p0)):
-            raise WorkspaceError(f"the initial position {p0.tolist()} is outside the workspace "
-                                 f"bounds {list(bounds)}", key="initial_state")
+
+def _check_start(ws, p0, implicit, plane, bounds, B, clearance) -> None:
+    """The start position must be outside every obstacle (with its clearance), in the bounds."""
+    for k, poly in ws.inflated.items():
+        if poly.buffer(0).covers(_point(p0)):
+            key = f"workspace.obstacles.{k}" if k in ws.obstacles and k not in implicit \
+                else f"predicates.{k}"
+            what = "inside" if ws.obstacles[k].covers(_point(p0)) else \
+                f"within the clearance ({clearance:g}) of"
+            raise WorkspaceError(f"the initial position ({plane[0]}, {plane[1]}) = "
+                                 f"{p0.tolist()} is {what} obstacle `{k}`", key="initial_state",
+                                 hint=f"move the start out of `{k}` (see {key})")
+    if not B.covers(_point(p0)):
+        raise WorkspaceError(f"the initial position {p0.tolist()} is outside the workspace "
+                             f"bounds {list(bounds)}", key="initial_state")
+
+
+def _check_goals(ws, cosafe, predicates, label_regions, B) -> None:
+    """Every goal region of the co-safe formula must keep some free area."""
     goals = _goal_atoms(cosafe)
     free_area = {r: sum(c.polygon.area for c in ws.cells if r in c.label) for r in label_regions}
     for pname in sorted(goals):
@@ -505,7 +522,6 @@ def build_workspace(section: Mapping | None, *, state_names, regions: Mapping, p
                                  "obstacles (with their clearance): no free point is in it",
                                  key=f"regions.{p.region}",
                                  hint="move the region or the obstacles, or lower the clearance")
-    return ws
 
 
 def moving_tracks(predicates: Mapping, trajectories: Mapping | None, *formulas) -> list[str]:
@@ -526,8 +542,6 @@ def moving_tracks(predicates: Mapping, trajectories: Mapping | None, *formulas) 
 
 
 def _point(p):
-    from shapely.geometry import Point
-
     return Point(float(p[0]), float(p[1]))
 
 
@@ -537,8 +551,6 @@ def _is_polygon_region(region) -> bool:
 
 
 def _goal_atoms(cosafe) -> set[str]:
-    from ..logic.syntax import Atom, iter_subformulas
-
     if cosafe is None:
         return set()
     return {g.name for g in iter_subformulas(cosafe) if isinstance(g, Atom)}
@@ -548,7 +560,7 @@ def _implicit_bounds(states, regions, predicates, safe, x0) -> tuple[float, floa
     """Without a section: the planar box of the regions kept true by the safe formula, else
     the bounding box of every planar region and the start, widened by 20 %."""
     big = (-1e6, 1e6, -1e6, 1e6)
-    kept = [predicates[k].region for k in _kept_true(safe)
+    kept = [predicates[k].region for k in kept_true(safe)
             if k in predicates and predicates[k].kind == "inside"]
     boxes = []
     for r in kept:
