@@ -30,7 +30,7 @@ from __future__ import annotations
 from typing import Iterable, Sequence
 
 from ..errors import MissionError
-from ..logic.syntax import (And, Atom, Const, Equiv, Formula, Implies, Not, Or, Xor,
+from ..logic.syntax import (And, Atom, Const, Equiv, Formula, Implies, Next, Not, Or, Xor,
                             iter_subformulas)
 
 __all__ = ["Letter", "holds", "producible_letters", "letter_bound", "letter_key",
@@ -107,8 +107,6 @@ def uses_next(*formulas: Formula | None) -> bool:
     >>> uses_next(Atom("a"), Next(Atom("b")))
     True
     """
-    from ..logic.syntax import Next
-
     return any(isinstance(g, Next) for f in formulas if f is not None for g in iter_subformulas(f))
 
 
