@@ -7,9 +7,19 @@ executor, which runs one controller per stage.
 Examples
 --------
 >>> import ltlplan
->>> p = ltlplan.plan("missions/paper_example.yaml")  # doctest: +SKIP
->>> [st.goal for st in p.stages]  # doctest: +SKIP
-['p1', 'p2']
+>>> from ltlplan.mission.loader import load_mission_text
+>>> m = load_mission_text('''
+... system: {model: double_integrator_2d}
+... initial_state: {px: 0, py: 0, vx: 0, vy: 0}
+... regions: {goal: {type: box, bounds: {px: [4, 6], py: [-1, 1]}}}
+... predicates: {at_goal: {inside: goal}}
+... specification: {cosafe: F at_goal}
+... ''')
+>>> p = ltlplan.plan(m)
+>>> [(st.index, st.goal, st.reference.z0[:2].tolist()) for st in p.stages]
+[(1, 'at_goal', [5.0, 0.0])]
+>>> p.to_dict()["stages"][0]["goal"]
+'at_goal'
 """
 
 from __future__ import annotations
@@ -72,7 +82,8 @@ class Stage:
         What the controller tracks: the goal's trajectory, or for an inside predicate a constant
         reference at the centre of the goal region in the states it bounds (intersected with the
         stage's safe regions when they overlap), the other states at rest (0, or the nearest
-        value strictly inside the safe regions: see ``_goal_centre``).
+        value strictly inside the safe regions: see
+        :func:`ltlplan.planning.references.goal_centre`).
     safe_set : Polytope or None
         Intersection of the regions in ``inside``; None if no region must hold.  States no region
         constrains are left free (the controller keeps them in their own coordinates), unless
