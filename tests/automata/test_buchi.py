@@ -33,6 +33,13 @@ def _check_language(f, words, state_based):
 
 
 # -- the language: the automaton accepts u v^omega iff the reference semantics says it holds ---
+@settings(max_examples=examples(30), deadline=None, derandomize=True, suppress_health_check=HC)
+@given(formulas(SEM_ATOMS, max_leaves=7), WORDS, st.booleans())
+def test_language_fast_tier(f, words, state_based):
+    """The fast tier's share: 240 formula/word pairs."""
+    _check_language(f, words, state_based)
+
+
 @pytest.mark.slow
 @settings(max_examples=examples(150), deadline=None, derandomize=True, suppress_health_check=HC)
 @given(formulas(SEM_ATOMS, max_leaves=9), WORDS)
@@ -390,7 +397,7 @@ def test_text_and_dot():
 _FUZZ_BASE = None
 
 
-@settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=HC)
+@settings(max_examples=examples(150), deadline=None, derandomize=True, suppress_health_check=HC)
 @given(st.lists(st.tuples(st.integers(0, 10_000), st.integers(0, 4),
                           st.sampled_from(list("0123456789{}[]!&|t f\n\"@:-()/*SAIabc"))),
                 min_size=1, max_size=4))

@@ -94,11 +94,7 @@ def _graph(spec) -> nx.DiGraph:
     return g
 
 
-@pytest.mark.slow
-@settings(max_examples=examples(300), deadline=None, derandomize=True,
-          suppress_health_check=list(HealthCheck))
-@given(st.sampled_from(PATTERNS), graphs, st.sampled_from([0.0, 0.5, 1.0, 3.0]), st.booleans())
-def test_against_brute_force(text, spec, alpha, state_based):
+def _compare_with_brute_force(text, spec, alpha, state_based):
     f = parse(text)
     automaton = translate_buchi(f, state_based=state_based)
     g = _graph(spec)
@@ -110,6 +106,22 @@ def test_against_brute_force(text, spec, alpha, state_based):
     lasso = cheapest_lasso(automaton, g, 0, alpha=alpha)
     assert lasso.cost == pytest.approx(want)
     _check_lasso(lasso, automaton, g, 0, f)
+
+
+@pytest.mark.slow
+@settings(max_examples=examples(300), deadline=None, derandomize=True,
+          suppress_health_check=list(HealthCheck))
+@given(st.sampled_from(PATTERNS), graphs, st.sampled_from([0.0, 0.5, 1.0, 3.0]), st.booleans())
+def test_against_brute_force(text, spec, alpha, state_based):
+    _compare_with_brute_force(text, spec, alpha, state_based)
+
+
+@settings(max_examples=examples(25), deadline=None, derandomize=True,
+          suppress_health_check=list(HealthCheck))
+@given(st.sampled_from(PATTERNS), graphs, st.sampled_from([0.0, 0.5, 1.0, 3.0]), st.booleans())
+def test_against_brute_force_fast_tier(text, spec, alpha, state_based):
+    """The fast tier's share (25 cases)."""
+    _compare_with_brute_force(text, spec, alpha, state_based)
 
 
 @pytest.mark.slow
