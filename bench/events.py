@@ -18,9 +18,9 @@ sampling, the defaults), then the learned policy is deployed from ``x0`` for ``-
 Costs are the undiscounted ``int (e_s^T Q e_s + R(u)) dt`` of the deployed run.
 
 ``--chatter``: the paper's ``Q = 800`` in a hexagon of half-width 2.5 (a nearly bang-bang
-policy, README "Events that chatter"), deployed from three starts with the sliding hold off and
-on, against the continuous policy and the best periodic sampler within 1 % of the sliding hold's
-cost; printed first.
+policy, docs/theory/holds.md "Events that chatter"), deployed from three starts with the sliding
+hold off and on, against the continuous policy and the best periodic sampler within 1 % of the
+sliding hold's cost; printed first.
 
 ``--hold-model-error 0,0.01,0.1,0.3,1`` (seconds): the model-based hold (``PredictedHold``) of
 the paper example (its circle) and of regulation (its second point) with a wrong model in the
@@ -293,8 +293,9 @@ def hold_model_error_rows(errors, learn: float = 10.0, hold: float = 5.0, kinds=
 
 def chatter_rows(starts=((0.3, 0.2), (1.0, -1.0), (-0.5, 1.0)), Q=800.0, duration=3.0):
     """The paper plant towards (-1.0985, -1.0985) in a hexagon of half-width 2.5 with the paper's
-    Q (README "Events that chatter"): deployed from the LQR warm start, sliding hold off and on,
-    against the continuous policy and the best periodic sampler at the sliding hold's cost."""
+    Q (docs/theory/holds.md "Events that chatter"): deployed from the LQR warm start, sliding hold
+    off and on, against the continuous policy and the best periodic sampler at the sliding hold's
+    cost."""
     hexagon = Polytope(np.array([[1.0, 0.0], [0.5, 0.866], [-0.5, 0.866]]), -2.5 * np.ones(3), 2.5 * np.ones(3))
     prob = TrackingProblem(get_model("paper"), Reference.constant([-1.0985, -1.0985]), hexagon, tolerance=0.6)
     rows = []
@@ -339,7 +340,7 @@ def main(argv=None) -> int:
                          "(the paper example's and regulation's hold); printed first")
     ap.add_argument("--chatter", action="store_true",
                     help="first: the paper's Q = 800 in a small hexagon (a nearly bang-bang policy), "
-                         "sliding hold off / on, continuous, best periodic (README 'Events that chatter')")
+                         "sliding hold off / on, continuous, best periodic (docs/theory/holds.md 'Events that chatter')")
     ap.add_argument("--no-missions", action="store_true")
     ap.add_argument("--no-sub-problems", action="store_true")
     a = ap.parse_args(argv)

@@ -47,8 +47,9 @@ def mission_row(seed: int, init: str, backup: str) -> list[str]:
 
 
 def vl2010_table() -> None:
-    """Vamvoudakis-Lewis (controller-math.md) from zero and 5 random starts, 100 s each, no
-    exploration: time per 100 s simulated (CPU and wall) and the value/policy error on [-1, 1]^2."""
+    """Vamvoudakis-Lewis (docs/theory/known-answers.md) from zero and 5 random starts, 100 s each,
+    no exploration: time per 100 s simulated (CPU and wall) and the value/policy error on [-1,
+    1]^2."""
     prob = TrackingProblem(get_model("paper"), Reference.constant([0.0, 0.0]))
     G = np.linspace(-1, 1, 21)
     grid = np.array([[a, b] for a in G for b in G])

@@ -2,10 +2,10 @@
 #
 # With eps = 0.6 the predicate p1 already holds near the origin (||z1|| = 0.5 < eps), so reaching
 # it says little.  No controller tracks z1 exactly (x1 is not actuated): a steady error of about
-# 0.37 in norm remains (controller-math.md, known answer 3).  eps = 0.45 lies between the two:
-# the origin is no longer good enough, the achievable error still is.  OURS, like every value
-# marked so below.  z1 is written here as a circle (same reference as the linear form in
-# paper_example.yaml).
+# 0.37 in norm remains (docs/theory/known-answers.md, "3. The paper's example (Section V)").  eps =
+# 0.45 lies between the two: the origin is no longer good enough, the achievable error still is.
+# OURS, like every value marked so below.  z1 is written here as a circle (same reference as the
+# linear form in paper_example.yaml).
 name: paper_tight
 
 system:

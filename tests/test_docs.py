@@ -151,8 +151,6 @@ def broken_citations(text: str, where: Path) -> list[str]:
     return problems
 
 
-@pytest.mark.xfail(strict=True, reason="the code still cites README headings and developer notes; "
-                   "replaced by docs/ citations in one last commit, which removes this mark")
 def test_every_cited_file_and_section_exists():
     problems = []
     for pattern in CITING:

@@ -83,7 +83,7 @@ _PY311 = [  # (pattern, what) of Python 3.11+ features that break 3.10
 
 @pytest.mark.slow
 def test_no_python_311_only_features_in_the_package():
-    # the suite is also run under Python 3.10 by hand (see the README); this catches
+    # the suite is also run under Python 3.10 by hand (see docs/development.md); this catches
     # the usual 3.11-only syntax and names statically on every run
     bad = []
     for path in sorted((ROOT / "ltlplan").rglob("*.py")):

@@ -2,7 +2,7 @@
 
 Each function returns formula *text* over the atoms ``p1 .. pn``, fully parenthesised so that
 ltlplan, flloat and LTLf2DFA read it alike.  :data:`FAMILIES` maps a family name to its builder.
-Expected minimal good-prefix DFA sizes (rejecting sink counted; see the README):
+Expected minimal good-prefix DFA sizes (rejecting sink counted; see docs/planning/automata.md):
 
 ==============  ============================================  ========================
 name            formula                                       states

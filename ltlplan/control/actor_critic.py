@@ -1,6 +1,6 @@
 """The paper's safe, intermittent actor-critic learner: ``BarrierActorCritic`` ("barrier-actor-critic").
 
-Conventions are those of ``controller-math.md`` (sections 2-5).  In short:
+Conventions are those of docs/theory/index.md "Conventions" (derived in docs/theory/).  In short:
 
 * The plant is integrated in barrier coordinates ``s`` (so ``x`` stays inside the safe set
   for every finite ``s``); the reference ``z`` is integrated with it (in ``x`` coordinates).
@@ -34,8 +34,8 @@ Conventions are those of ``controller-math.md`` (sections 2-5).  In short:
   Brent's method; needs a finite ``input_bound``), ``"continuous"`` (the policy is evaluated
   continuously inside the solver and the actor jumps at every accepted solver step;
   automatic when ``input_bound`` is None), ``"periodic"`` (every ``period`` seconds).
-  The trigger (derived for this cost in the README, "How the trigger is derived"; code in
-  :mod:`ltlplan.control.trigger`) fires when ``||X_hat - X||^2 > max(thr, trigger_floor)`` with
+  The trigger (derived for this cost in docs/theory/trigger.md, "How the trigger is derived"; code
+  in :mod:`ltlplan.control.trigger`) fires when ``||X_hat - X||^2 > max(thr, trigger_floor)`` with
   ``thr = ((1 - beta^2) e_s^T Q e_s + R(u_hat)) / (gamma1 L^2)``, ``L`` a bound on the slope of
   the actor's unsaturated policy ``v`` over a ball around ``X_hat`` measured at each event
   (``lipschitz="auto"``), or when ``X`` leaves that ball; never earlier than ``min_dwell``
@@ -451,7 +451,8 @@ class BarrierActorCritic(ParamsMixin):
         Input weight ``> 0``.
     beta : float
         Trigger design parameter in ``(0, 1)``: between events the value decreases at least
-        like ``-beta^2 e_s^T Q e_s + gamma V`` (README, "How the trigger is derived").
+        like ``-beta^2 e_s^T Q e_s + gamma V`` (docs/theory/trigger.md, "How the trigger is
+        derived").
     lipschitz : float or "auto"
         ``L``, a bound on the slope of the actor's unsaturated policy ``v`` in the trigger.
         ``"auto"``: at every event, ``lipschitz_safety`` times the largest Jacobian norm of
@@ -462,27 +463,30 @@ class BarrierActorCritic(ParamsMixin):
     lipschitz_safety : float
         Factor ``>= 1`` on the sampled Jacobian norm (covers the sampling error).
     trigger : "auto", "lipschitz" or "model"
-        The event rule (README "How the trigger is derived").  ``"lipschitz"``: the static rule
-        ``gamma1 L^2 ||X_hat - X||^2 <= (1 - beta^2) e_s^T Q e_s + R(u_hat)``.  ``"model"``: fire
-        when the held input costs more than ``1 - sigma`` of its running cost above the policy
-        it holds, ``D_R(u_hat(t), u(X(t))) > (1 - sigma) (e_s^T Q e_s + R(u_hat(t)))``,
+        The event rule (docs/theory/trigger.md "How the trigger is derived").  ``"lipschitz"``: the
+        static rule ``gamma1 L^2 ||X_hat - X||^2 <= (1 - beta^2) e_s^T Q e_s + R(u_hat)``.
+        ``"model"``: fire when the held input costs more than ``1 - sigma`` of its running cost
+        above the policy it holds,
+        ``D_R(u_hat(t), u(X(t))) > (1 - sigma) (e_s^T Q e_s + R(u_hat(t)))``,
         ``sigma = model_decrease``, with ``D_R(a, b) = R(a) - R(b) - grad R(b)^T (a - b)`` the
         Bregman divergence of the input cost and ``u(X)`` the held actor's input at the current
-        state: for the value ``V`` of that policy, ``Vdot - gamma V = -(e_s^T Q e_s + R(u_hat))
-        + D_R`` exactly (README "How the trigger is derived", step 1), so the rule keeps ``Vdot
-        <= -sigma (e_s^T Q e_s + R(u_hat)) + gamma V``, and ``D_R`` is what holding costs per
-        unit time on top of the policy's own cost (:func:`excess_cost_rate`); no ``L``, no
-        bound, and ``D_R = 0`` at the sample; a gap ``||e_s - e_k||^2 <= trigger_floor`` keeps
-        the input (the floor of the Lipschitz rule).  ``"auto"`` (default): the model rule wherever the held actor starts
-        admissible (its value is a Lyapunov function): a learned policy (``run``) and learning
-        from the LQR warm start (or weights handed on from it); the Lipschitz rule while
-        learning from random or zero weights.
+        state: for the value ``V`` of that policy,
+        ``Vdot - gamma V = -(e_s^T Q e_s + R(u_hat)) + D_R`` exactly (docs/theory/trigger.md "How
+        the trigger is derived", step 1), so the rule keeps
+        ``Vdot <= -sigma (e_s^T Q e_s + R(u_hat)) + gamma V``, and ``D_R`` is what holding costs
+        per unit time on top of the policy's own cost (:func:`excess_cost_rate`); no ``L``, no
+        bound, and ``D_R = 0`` at the sample; a gap ``||e_s - e_k||^2 <= trigger_floor`` keeps the
+        input (the floor of the Lipschitz rule).  ``"auto"`` (default): the model rule wherever the
+        held actor starts admissible (its value is a Lyapunov function): a learned policy (``run``)
+        and learning from the LQR warm start (or weights handed on from it); the Lipschitz rule
+        while learning from random or zero weights.
     model_decrease : float
         ``sigma`` in ``(0, 1)`` of the model rule: the share of the ideal decrease
         ``e_s^T Q e_s + R(u_hat)`` the held input must keep (its excess cost rate stays below
         ``1 - sigma`` of its running cost, so the cost is at most ``1/sigma`` of the continuous
-        policy's to first order).  Default 0.8 (README "How the trigger is derived": the fewest
-        events against periodic sampling at equal cost on the benchmark's sub-problems).
+        policy's to first order).  Default 0.8 (docs/theory/trigger.md "How the trigger is
+        derived": the fewest events against periodic sampling at equal cost on the benchmark's
+        sub-problems).
     dynamic_theta, dynamic_rate : float or None, float
         Dynamic triggering (Girard 2015): with ``dynamic_theta = theta`` the rule's slack ``S``
         (``>= 0`` where the static rule keeps the input) is filtered, ``eta' = -rate eta + S``,
@@ -496,7 +500,7 @@ class BarrierActorCritic(ParamsMixin):
         generated by the controller's own exosystem model, so only the sampled error ``e_k``
         is held and the policy is evaluated at the live reference, ``u(t) = u([e_k; z_s(t)])``
         (feedforward ``u_d(z(t))`` and its bound live too); the trigger's gap is ``e - e_k``
-        alone (README "How the trigger is derived").
+        alone (docs/theory/trigger.md "How the trigger is derived").
     practical_fraction : float
         In ``[0, 1)``.  With a tolerance (``TrackingProblem.tolerance``, a mission stage's goal
         ``eps``), samples with ``e_s^T Q e_s < q_f = lambda_min(Q) rho^2``,
@@ -539,11 +543,11 @@ class BarrierActorCritic(ParamsMixin):
         ``"extrapolation"`` (default, for every ``init``): Bellman-error extrapolation over
         ``N`` model-evaluated points around the state (:mod:`ltlplan.control.critic`); learns
         without exploration.  From the LQR warm start it evaluates the actor's policy with the
-        recursive-least-squares law of controller-math.md section 8 (policy iteration from a
-        stabilising policy); from random or zero weights a value-iteration flow with a
-        residual safeguard comes first.  ``"gradient"``: the paper's normalised gradient on the
-        trajectory's Bellman residual (needs the probing signal; kept for fidelity).
-        ``"auto"``: an alias of ``"extrapolation"`` (it chose ``"gradient"`` from
+        recursive-least-squares law of docs/theory/learning.md "Bellman-error extrapolation"
+        (policy iteration from a stabilising policy); from random or zero weights a value-iteration
+        flow with a residual safeguard comes first.  ``"gradient"``: the paper's normalised
+        gradient on the trajectory's Bellman residual (needs the probing signal; kept for
+        fidelity). ``"auto"``: an alias of ``"extrapolation"`` (it chose ``"gradient"`` from
         ``init: lqr`` before the extrapolation law was made robust there).
     extrapolation : dict, Extrapolation or None
         Settings of ``"extrapolation"`` (keys ``points``, ``radius``, ``gain``, ``gain_min``,
@@ -612,8 +616,8 @@ class BarrierActorCritic(ParamsMixin):
         *Sliding Modes in Control and Optimization*, Springer 1992), moved towards the sampled
         policy's input just as far as the model rule needs to keep 30 % of its budget at the
         sample, while ``e_s^T Q e_s`` does not grow above its sampled value, and not near a face;
-        the rule itself is unchanged (README "Events that chatter").  Runs without such a flip,
-        and learning, are unchanged.  False: the sampled policy is always held.
+        the rule itself is unchanged (docs/theory/holds.md "Events that chatter").  Runs without
+        such a flip, and learning, are unchanged.  False: the sampled policy is always held.
     sampling : "event", "continuous" or "periodic"
     period : float
         Sampling period for ``sampling="periodic"``.
@@ -820,8 +824,9 @@ class BarrierActorCritic(ParamsMixin):
         lam = None if self.input_bound is None else float(self.input_bound)
         if lam is None and samp == "event":
             samp = "continuous"
-            # the derived rule has no lambda in it (README "How the trigger is derived"), but event
-            # sampling is implemented (and tested) for the paper's bounded input only
+            # the derived rule has no lambda in it (docs/theory/trigger.md "How the trigger is
+            # derived"), but event sampling is implemented (and tested) for the paper's bounded
+            # input only
             notes.append("lambda = inf: sampled at every solver step (event sampling is implemented "
                          "for a bounded input; set input_bound to sample at events)")
         qmin = float(np.linalg.eigvalsh(Qm).min())
@@ -1375,7 +1380,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         aux.u, aux.u_hat, aux.ec = u, u_hat, ec
         return out
 
-    # ---- the trigger (README "How the trigger is derived"; ltlplan.control.trigger)
+    # ---- the trigger (docs/theory/trigger.md "How the trigger is derived";
+    # ltlplan.control.trigger)
     beta = float(ctrl.beta)
     c1 = 1.0 - beta * beta
     floor = float(ctrl.trigger_floor)
@@ -1451,7 +1457,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
     # "auto": the model rule wherever the held actor's value is a Lyapunov function: a learned
     # policy (run), and learning from an admissible start (the LQR warm start, or weights handed
     # on along a chain of stages from it: policy iteration keeps the actor stabilising); the
-    # Lipschitz rule while learning from random or zero weights (README "How the trigger is derived")
+    # Lipschitz rule while learning from random or zero weights (docs/theory/trigger.md "How the
+    # trigger is derived")
     model = ctrl.trigger == "model" or (ctrl.trigger == "auto" and (not learning or S.admissible_start))
     sig2 = float(ctrl.model_decrease)
     dyn_on = sampling == "event" and ctrl.dynamic_theta is not None and lam is not None
@@ -1502,7 +1509,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         ``(1 - sigma) (e^T Q e + R(u_hat)) - D_R(u_hat, u(X))``, with ``D_R`` the Bregman divergence
         of the input cost ``R`` between the held input ``u_hat`` (generated now) and the held
         actor's input ``u(X)`` at the current state: ``Vdot - gamma V = -(e^T Q e + R(u_hat)) +
-        D_R`` for the value ``V`` of the policy (README "How the trigger is derived", step 1), so
+        D_R`` for the value ``V`` of the policy (docs/theory/trigger.md "How the trigger is derived", step 1), so
         the rule keeps ``Vdot <= -sigma (e^T Q e + R(u_hat)) + gamma V`` and the cost of the held
         input exceeds the continuous policy's by ``D_R`` per unit time."""
         v_h, _, _, _, _, _, lv = held_live(X, z)
@@ -1529,7 +1536,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
 
 
     # ---- the sliding hold (equivalent control; V. Utkin, Sliding Modes in Control and
-    # Optimization, Springer 1992, ch. 2): see README "Events that chatter"
+    # Optimization, Springer 1992, ch. 2): see docs/theory/holds.md "Events that chatter"
     # deployment only: the hold's excess cost at the sample is budgeted with the model rule's
     # identity, which needs V to be the held actor's value (assumption (a): after learning)
     slide_on = bool(ctrl.sliding_hold) and sampling == "event" and lam is not None and not learning
@@ -1583,7 +1590,7 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
 
     def sliding_sample(y, X, v, ud, lv):
         """At a model-rule sample of a deployment: the ``v`` to hold (the sampled policy's, or
-        the sliding hold's; README "Events that chatter").
+        the sliding hold's; docs/theory/holds.md "Events that chatter").
 
         The held input chatters about a switching surface ``v_j(X) = 0`` of a nearly bang-bang
         policy where a saturated sample follows one saturated the other way, no farther from
@@ -1597,8 +1604,8 @@ def _simulate(S: _Setup, x0: np.ndarray, t0: float, duration: float, th_c0: np.n
         (bisection; ``kappa = 1``, the policy, has ``D_R = 0``).  It is held only where it
         decreases ``e^T Q e`` at the sample, and (``trig``) only until ``e^T Q e`` exceeds its
         sampled value; not near a face (``|s_i| >= safety_guard - 2``).  The model rule itself
-        is unchanged: its identity holds for any held input (README "How the trigger is
-        derived")."""
+        is unchanged: its identity holds for any held input (docs/theory/trigger.md "How the
+        trigger is derived")."""
         vp, J_prev = held.v_pol, held.slide
         held.slide = None
         held.v_pol = v.copy()

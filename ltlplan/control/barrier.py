@@ -1,4 +1,4 @@
-"""The barrier transformation of a polytopic safe set (controller-math.md, section 2).
+"""The barrier transformation of a polytopic safe set (docs/theory/barrier.md).
 
 For each row ``i`` of the safe set ``lower <= A x <= upper`` we pick ``r = -A x_c``
 from an interior point ``x_c`` (:meth:`Polytope.interior_point`; a box gives its

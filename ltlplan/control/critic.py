@@ -1,6 +1,6 @@
 """Critic update laws and learning diagnostics for :class:`~ltlplan.control.actor_critic.BarrierActorCritic`.
 
-Two laws (``critic_law``), in the notation of ``controller-math.md`` (sections 5 and 8):
+Two laws (``critic_law``), in the notation of docs/theory/learning.md ("Critic laws"):
 
 * ``"gradient"`` -- the paper's normalised gradient on the Bellman residual along the
   trajectory, ``theta' = -alpha omega e_c / (omega^T omega + 1)^2``.  Needs persistence of

@@ -1,6 +1,6 @@
 """The event-triggering rule and the local Lipschitz bound of the held policy.
 
-The rule is derived for this project's cost (``controller-math.md`` section 3, README "How the
+The rule is derived for this project's cost (docs/theory/cost.md; docs/theory/trigger.md "How the
 trigger is derived"): with the value ``V``, the policy ``u = lambda tanh(v(X) / lambda)`` greedy
 for ``V`` (``v = -G_aug^T dV / (2 gamma1)``, the *unsaturated* policy), the input held at the
 last event ``u_hat = u(X_hat)`` and ``R(u) = 2 gamma1 sum_j int_0^{u_j} lambda atanh(w/lambda) dw``,

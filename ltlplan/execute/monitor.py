@@ -21,7 +21,7 @@ chord speed of ``x`` seen in the step plus that of the references).  A sign chan
 by bisection to :data:`TIME_RESOLUTION` and the letter is read just after it, in time order, so a
 region entered and left within one solver step is still seen, with its time.
 
-What can still be missed (documented in the README, "Verdicts you can trust"):
+What can still be missed (documented in docs/cli.md, "Verdicts you can trust"):
 
 * an excursion shallower than ``V * TIME_RESOLUTION`` (a graze of the boundary);
 * a step whose state moves faster than twice its fastest chord between the sub-samples

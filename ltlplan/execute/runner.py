@@ -375,7 +375,8 @@ class Runner:
         """Warn where a segment's held input chattered: at least 20 events, on at least half of
         the solver steps, with the input at its bound.  That is a policy that is nearly
         bang-bang (a gain far above ``input_bound`` over the tolerance), whose held input
-        overshoots the switching surface at every sample (README "Events that chatter")."""
+        overshoots the switching surface at every sample (docs/theory/holds.md "Events that
+        chatter")."""
         st = seg.stats
         ev, steps, umax = st.get("events"), st.get("solver_steps"), st.get("max_abs_u")
         lam = self.input_bound
@@ -389,7 +390,7 @@ class Runner:
              f"reaches its bound {lam:g}: the held input chatters, the policy is nearly bang-bang "
              "(its gain is high for this safe set: Q weighs the barrier coordinates, which "
              "stretch as the set shrinks); lower controller.params.Q or raise input_bound "
-             "(README, \"Events that chatter\")")
+             "(docs/theory/holds.md, \"Events that chatter\")")
         self.warn(w)
 
     def warn(self, w: str) -> None:

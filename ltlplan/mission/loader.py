@@ -65,7 +65,7 @@ def load_mission(path: str | os.PathLike, *, overrides: Overrides | None = None,
     Parameters
     ----------
     path : str or path-like
-        A YAML mission file (see the "Mission file reference" in README.md).
+        A YAML mission file (see docs/missions.md).
     overrides : mapping or sequence of (key, value) pairs, optional
         Settings replaced before validation (``--set``): dotted key paths of the file such as
         ``simulation.stage_time`` or ``controller.params.exploration.seed`` and their values

@@ -154,7 +154,7 @@ def report_dict(result) -> dict[str, Any]:
         "sampling": ("a letter is read at t0 and whenever a predicate's truth value changes: "
                      "every predicate's margin is checked on the whole of each accepted solver "
                      "step (the controller's dense output, else the chord between its samples) "
-                     "and its sign changes are located in time (see the README, 'Verdicts you "
+                     "and its sign changes are located in time (see docs/cli.md, 'Verdicts you "
                      "can trust')"),
         "plan": plan_d,
         "stages": stages,

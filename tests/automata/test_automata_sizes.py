@@ -1,4 +1,4 @@
-"""Known automaton sizes (ltl-and-planning.md), errors, the state limit and the CLI."""
+"""Known automaton sizes (docs/planning/automata.md), errors, the state limit and the CLI."""
 
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ def no_recurrence(n):
 
 @pytest.mark.parametrize("n", range(1, 7))
 def test_size_table(n):
-    # ltl-and-planning.md, rejecting sink counted when it exists
+    # docs/planning/automata.md, rejecting sink counted when it exists
     assert translate(coverage(n)).num_states == 2 ** n
     assert translate(sequenced(n)).num_states == n + 1
     if n >= 2:

@@ -1,5 +1,6 @@
-"""The actor's law (README "Critic laws"): the paper's jump at events plus the pull towards the
-critic's weights (``actor_pull``), so that the deployed actor is the policy the critic learned."""
+"""The actor's law (docs/theory/learning.md "Critic laws"): the paper's jump at events plus the
+pull towards the critic's weights (``actor_pull``), so that the deployed actor is the policy the
+critic learned."""
 
 import math
 

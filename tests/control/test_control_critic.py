@@ -1,6 +1,6 @@
-"""The critic laws (controller-math.md sections 5, 6, 8): learning from random and zero weights with
-Bellman-error extrapolation, negative checks for the plain gradient law, feedforward tracking,
-the learning diagnostics and their validation."""
+"""The critic laws (docs/theory/learning.md "Critic laws"; docs/theory/known-answers.md): learning
+from random and zero weights with Bellman-error extrapolation, negative checks for the plain
+gradient law, feedforward tracking, the learning diagnostics and their validation."""
 
 import numpy as np
 import pytest
@@ -76,10 +76,10 @@ def test_vl2010_gradient_law_from_random_weights_without_probing_is_far_off():
 
 @pytest.mark.slow
 def test_extrapolation_least_squares_law_alone_reaches_the_wrong_root_from_zero():
-    """The RLS law of controller-math.md section 8 evaluates the actor's policy (policy iteration):
-    from zero weights on this open-loop unstable plant it converges to the anti-stabilising
-    solution of the HJB equation (measured (-0.59, -1.37, 0.25)), which is why the law starts with
-    value iteration (``vi_rate > 0``, the default)."""
+    """The RLS law (docs/theory/learning.md "Bellman-error extrapolation") evaluates the actor's
+    policy (policy iteration): from zero weights on this open-loop unstable plant it converges to
+    the anti-stabilising solution of the HJB equation (measured (-0.59, -1.37, 0.25)), which is why
+    the law starts with value iteration (``vi_rate > 0``, the default)."""
     _, res = vl_learn(3.0, init="zero", exploration=None, extrapolation={"vi_rate": 0.0})
     assert res.critic_weights[2] < 0.5 and np.abs(res.critic_weights - [0.5, 0.0, 1.0]).max() > 0.3
 

@@ -1,4 +1,4 @@
-"""BarrierActorCritic: the known answers of controller-math.md section 6, events, safety."""
+"""BarrierActorCritic: the known answers of docs/theory/known-answers.md, events, safety."""
 
 import numpy as np
 import pytest
@@ -130,11 +130,12 @@ def test_lq_tracking_3_state_matches_discounted_augmented_care():
 
     Why this exosystem: under a pure rotation with z3 constant, ``z1^2 + z2^2`` and ``z3^2`` are
     both constant along the reference, so their difference has a zero critic regressor and is
-    never learned (controller-math.md, section 6.4); the policy rows then missed 2% too (2.9%).
-    A slowly growing z3 mode makes every quadratic in z vary differently in time, so all 21
-    weights are excited, and it stays excited over the horizon (a decaying mode dies out and
-    leaves its weights unlearned: with eigenvalue -0.01 P_zz stayed 5% off).  Three inputs speed
-    up the e-blocks (with the plant's two inputs the policy rows plateau at about 2.3%).
+    never learned (docs/theory/known-answers.md, "4. Excitation matters"); the policy rows then
+    missed 2% too (2.9%). A slowly growing z3 mode makes every quadratic in z vary differently in
+    time, so all 21 weights are excited, and it stays excited over the horizon (a decaying mode
+    dies out and leaves its weights unlearned: with eigenvalue -0.01 P_zz stayed 5% off).  Three
+    inputs speed up the e-blocks (with the plant's two inputs the policy rows plateau at about
+    2.3%).
 
     Measured (350 s, about 2.5 s): whole P 0.5%, policy rows [P_ee, P_ez] 0.4%, P_ee 0.3%,
     P_zz 0.5%.  The policy rows are robust: 0.1-1.3% for amplitude 2.5-3.5, z3(0) in 0.12-0.2,
@@ -163,7 +164,8 @@ def test_tight_box_aggressive_exploration_never_leaves():
     prob = TrackingProblem(get_model("paper"), Reference.linear(CIRCLE, [0.0, 0.5]), box)
     # exploration six times the input bound: the applied input is saturated most of the time
     # the paper's gradient law: the extrapolation law's value iteration diverges in this box when
-    # the exploration saturates the input (a known limitation, see the README)
+    # the exploration saturates the input (a known limitation: docs/theory/learning.md
+    # "Bellman-error extrapolation")
     ctrl = BarrierActorCritic(Q=50.0, input_bound=2.0, critic_rate=1.0, critic_law="gradient",
                               exploration=dict(amplitude=12.0, until=10.0))
     res = ctrl.learn(prob, np.array([0.55, -0.55]), 10.0)
@@ -325,7 +327,8 @@ def test_lqr_baseline_periodic_and_saturated():
 
 def test_critic_residual_uses_the_actor_output_not_the_noisy_input():
     """With the exact V* and u*, the Bellman residual is zero along a trajectory driven by a
-    strong probing signal: the residual is evaluated at u_hat (controller-math.md, section 5)."""
+    strong probing signal: the residual is evaluated at u_hat (docs/theory/learning.md "Critic
+    laws")."""
     prob = TrackingProblem(get_model("paper"), Reference.constant([0.0, 0.0]))
     ctrl = BarrierActorCritic(Q=1.0, input_bound=None, discount=0.0, basis="quadratic-error",
                               critic_rate=0.0, actor_rate=0.0, exploration=dict(amplitude=5.0))

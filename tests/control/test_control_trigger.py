@@ -858,11 +858,11 @@ def test_run_with_warm_start_deploys_the_lqr_warm_start_without_learning():
 
 @pytest.mark.slow
 def test_sliding_hold_ends_the_chatter_of_a_nearly_bang_bang_policy():
-    """The paper's Q = 800 in a hexagon of half-width 2.5 (README "Events that chatter"): with
-    ``sliding_hold=False`` the held bound overshoots the policy's switching surface at every
-    sample (332 events in 338 solver steps, cost 1775).  The default holds the equivalent control
-    there: far fewer events (13 in 29) at less cost (1645), and the recorded inputs replay in x
-    inside the set.  A run without such a flip (Q = 10) is the same with and without it."""
+    """The paper's Q = 800 in a hexagon of half-width 2.5 (docs/theory/holds.md "Events that
+    chatter"): with ``sliding_hold=False`` the held bound overshoots the policy's switching surface
+    at every sample (332 events in 338 solver steps, cost 1775).  The default holds the equivalent
+    control there: far fewer events (13 in 29) at less cost (1645), and the recorded inputs replay
+    in x inside the set.  A run without such a flip (Q = 10) is the same with and without it."""
     hexagon = Polytope(A=[[1, 0], [0.5, 0.866], [-0.5, 0.866]], lower=[-2.5] * 3, upper=[2.5] * 3)
     prob = TrackingProblem(get_model("paper"), Reference.constant([-1.0985, -1.0985]), hexagon,
                            tolerance=0.6)

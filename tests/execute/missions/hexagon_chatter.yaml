@@ -2,7 +2,7 @@
 # the paper's Q = 800, chosen there for a box of half-width 30.  In this small set the barrier
 # coordinates stretch about 15 times more, the policy's gain at the second target is about 40
 # (u saturates at 3 once |x - z| > 0.08) and the held input chatters in stage 2: about 220
-# events in 240 solver steps, some 4 ms apart.  The runner warns (README "Events that
+# events in 240 solver steps, some 4 ms apart.  The runner warns (docs/theory/holds.md "Events that
 # chatter"); with Q = 10 (the test sets it) the stage needs about 16 events in 37 steps.
 name: hexagon_chatter
 system:
