@@ -7,11 +7,11 @@ import re
 import numpy as np
 
 from ..errors import ControllerError
-from ..planning.predicates import InsidePredicate, TrackPredicate
 from ..systems.polytope import Polytope
 from ..workspace.cells import halfplanes, is_convex
 from ..workspace.model import PolygonRegion, WorkspaceError, build_workspace
 from .build_base import BuilderBase, closest, count_of
+from .predicates import InsidePredicate, TrackPredicate
 from .yamlsafe import child_path
 
 __all__ = ["RegionBuilder"]

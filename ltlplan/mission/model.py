@@ -15,7 +15,7 @@ import numpy as np
 
 from ..control import get
 from ..logic.syntax import Formula
-from ..planning.predicates import Predicate, evaluate, letter_at
+from .predicates import Predicate, evaluate, letter_at
 
 __all__ = ["Mission", "Specification", "ControllerSpec", "SimulationSpec"]
 
