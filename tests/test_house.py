@@ -68,7 +68,6 @@ def test_at_most_one_cycle_of_module_level_imports(measured):
     assert measured.cycle_count <= 1, house.report(measured)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 21: not met yet")
 def test_at_most_40_function_local_imports_of_the_package(measured):
     assert measured.local_import_total <= 40, house.report(measured)
 
