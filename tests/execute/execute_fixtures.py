@@ -1,6 +1,6 @@
 """Small fakes of the planner, automata and controller, to test the executor's logic alone.
 
-The end-to-end tests (tests/test_missions_end_to_end.py, test_execute_missions.py) use the real
+The end-to-end tests (tests/test_missions_end_to_end.py, test_execute_runner.py) use the real
 modules; these fakes only let the monitoring rules be checked exactly and quickly.
 """
 

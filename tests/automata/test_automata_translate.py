@@ -1,4 +1,5 @@
-"""Known automaton sizes (docs/planning/automata.md), errors, the state limit and the CLI."""
+"""ltlplan/automata/translate.py: known automaton sizes (docs/planning/automata.md), errors, the
+state limit and the CLI."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Test missions run end to end through the CLI (real loader, planner, controller and monitor).
+"""ltlplan/execute/runner.py: test missions run end to end through the CLI (real loader, planner,
+controller and monitor).
 
 The missions in tests/execute/missions/ are designed to exercise one behaviour each: a replan
 because the start already satisfies the predicate planned second, a time-out on an unreachable
