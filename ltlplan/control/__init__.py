@@ -6,7 +6,10 @@
 * :func:`takes_seed`, :func:`seeded_params`, :func:`seed_stream` -- the seed protocol (how a
   controller receives the run's seed; see :mod:`ltlplan.control.base`).
 * :class:`Polytope`, :class:`BarrierTransform` -- the safe set and the barrier transformation.
-* :class:`BarrierActorCritic` (``"barrier-actor-critic"``) -- the paper's learner.
+* :class:`BarrierActorCritic` (``"barrier-actor-critic"``) -- the paper's learner, a thin
+  estimator over parts: :mod:`~ltlplan.control.triggers` (the event rules, by name),
+  :mod:`~ltlplan.control.holds`, :mod:`~ltlplan.control.supervisor` (Simplex), and the loop of
+  :mod:`~ltlplan.control.simulation`.
 * :class:`BarrierLQR` (``"barrier-lqr"``) -- the model-based periodic baseline.
 
 Examples
@@ -26,8 +29,8 @@ from ..systems.polytope import Polytope
 _LAZY = {
     "BarrierTransform": "ltlplan.control.barrier",
     "BarrierActorCritic": "ltlplan.control.actor_critic",
-    "Exploration": "ltlplan.control.actor_critic",
-    "PredictedHold": "ltlplan.control.actor_critic",
+    "Exploration": "ltlplan.control.exploration",
+    "PredictedHold": "ltlplan.control.holds.predicted",
     "QuadraticBasis": "ltlplan.control.basis",
     "Basis": "ltlplan.control.basis",
     "BarrierLQR": "ltlplan.control.baselines",

@@ -64,7 +64,7 @@ import numpy as np
 from ..errors import ControllerError
 from .basis import Basis, QuadraticBasis
 
-__all__ = ["Extrapolation", "CRITIC_LAWS", "extrapolation_offsets", "convergence"]
+__all__ = ["Extrapolation", "CRITIC_LAWS", "extrapolation_offsets", "convergence", "gradient_rate"]
 
 CRITIC_LAWS = ("extrapolation", "gradient")
 
@@ -201,6 +201,17 @@ class Extrapolation:
         if self.radius == "auto":
             return max(float(np.linalg.norm(e0)), 0.05)
         return float(self.radius)
+
+
+def gradient_rate(alpha: float, ec: float, om: np.ndarray) -> np.ndarray:
+    """The paper's critic law (``critic_law="gradient"``): the normalised gradient step on the
+    Bellman residual ``e_c = theta^T omega + r``, ``theta' = -alpha e_c omega / (1 + omega^T omega)^2``.
+
+    >>> gradient_rate(2.0, 0.5, np.array([1.0, 1.0])).tolist()    # -2 * 0.5 / 9 per component
+    [-0.1111111111111111, -0.1111111111111111]
+    """
+    nrm = float(om @ om) + 1.0
+    return (-alpha * ec / (nrm * nrm)) * om
 
 
 def extrapolation_offsets(N: int, dim: int, seed: int) -> np.ndarray:

@@ -106,21 +106,34 @@ class Interval(Constraint):
 
 
 class Options(Constraint):
-    """One of ``values`` (compared with ``in``), or an instance of ``instance_of``.
+    """One of ``values`` (compared with ``in``; a callable: its result at the check, for a
+    registry that may grow), or an instance of ``instance_of``.
 
     >>> Options(("a", "b")).describe({})
     "one of ['a', 'b']"
+    >>> names = ["a"]
+    >>> c = Options(lambda: tuple(names))
+    >>> names.append("b")
+    >>> c.ok("b", {}), c.describe({})
+    (True, "one of ['a', 'b']")
     """
 
-    def __init__(self, values: Sequence[Any], *, instance_of: type | None = None,
-                 what: str | None = None) -> None:
-        self.values, self.instance_of = tuple(values), instance_of
-        self.what = what if what is not None else f"one of {list(self.values)}"
+    def __init__(self, values: Sequence[Any] | Callable[[], Sequence[Any]], *,
+                 instance_of: type | None = None, what: str | None = None) -> None:
+        self._values, self.instance_of, self._what = values, instance_of, what
+
+    @property
+    def values(self) -> tuple:
+        return tuple(self._values() if callable(self._values) else self._values)
+
+    def describe(self, params: Mapping[str, Any]) -> str:
+        return self._what if self._what is not None else f"one of {list(self.values)}"
 
     def ok(self, value: Any, params: Mapping[str, Any]) -> bool:
+        values = self.values
         if self.instance_of is not None:
-            return isinstance(value, self.instance_of) or (isinstance(value, str) and value in self.values)
-        return value in self.values
+            return isinstance(value, self.instance_of) or (isinstance(value, str) and value in values)
+        return value in values
 
 
 class Flag(Constraint):

@@ -1,7 +1,7 @@
 """The plant as the actor-critic's simulation evaluates it: barrier coordinates, the input map
 and the input cost, specialised once per run for speed (the hot path of every solver stage).
 
-:class:`PlantModel` is built from a resolved set-up (the controller's ``_Setup``) and offers the
+:class:`PlantModel` is built from a resolved set-up (:class:`~ltlplan.control.setup.Setup`) and offers the
 maps the parts share: ``x, D(s)`` from ``s`` (:meth:`~PlantModel.xD_of_s`), the vector field
 terms :meth:`~PlantModel.plant_terms` (``F, G, z_s', e_s, X, h(z)``), the applied input
 ``u = u_d + lam_mu tanh(v / lam_mu)`` (:meth:`~PlantModel.applied`) and its cost ``R``
@@ -28,15 +28,13 @@ Examples
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from .basis import QuadraticBasis
 from .feedforward import FeedforwardDynamics
-
-if TYPE_CHECKING:  # the set-up lives with the controller, which builds a PlantModel
-    from .actor_critic import _Setup
+from .setup import Setup
 
 __all__ = ["PlantModel"]
 
@@ -48,11 +46,11 @@ class PlantModel:
 
     Parameters
     ----------
-    S : _Setup
+    S : Setup
         The controller's resolved set-up (transformation, dynamics, ``Q``, basis, ``lambda``).
     """
 
-    def __init__(self, S: "_Setup") -> None:
+    def __init__(self, S: Setup) -> None:
         T, dyn = S.T, S.dyn
         self.S, self.T, self.dyn = S, T, dyn
         k, n, m = S.k, S.n, S.m

@@ -44,7 +44,7 @@ class Held:
         last update; ``Pa``, ``Pc`` the first ``k`` rows of the quadratic actor's matrix of the
         applied and of the learned weights (None: not a quadratic critic-basis actor).
     The trigger
-        ``model`` the model rule is armed (else the Lipschitz rule); ``L``, ``rho2``, ``tH`` the
+        ``trigger`` the armed rule (:mod:`ltlplan.control.triggers`); ``L``, ``rho2``, ``tH`` the
         Lipschitz rule's bound, the squared radius and the horizon where it was measured;
         ``r0`` the model rule's scale (the running cost at the sample).
     The holds
@@ -71,7 +71,6 @@ class Held:
     u_c: np.ndarray
     R_c: float
     qf: float
-    model: bool
     ball: bool
     t_a: float
     e: np.ndarray
@@ -87,6 +86,7 @@ class Held:
     v_pol: np.ndarray
     slide_q: float
     mode: str = "learned"
+    trigger: Any = None  # the armed rule (a Trigger); None before a rule is armed or under `pred`
     th_app: Any = field(default_factory=lambda: np.zeros(0))  # ndarray (set by initial)
 
     @classmethod
@@ -96,7 +96,7 @@ class Held:
         zero_m = np.zeros(m)
         held = cls(X=None, v=zero_m, u=zero_m, R=0.0, th_u=np.asarray(th_u0).astype(float).copy(),
                    v_app=zero_m, sigma=1.0, guard=False, L=None, rho2=math.inf, ud=zero_m, lam=lam,
-                   u_c=zero_m, R_c=0.0, qf=0.0, model=False, ball=False, t_a=t0, e=np.zeros(k),
+                   u_c=zero_m, R_c=0.0, qf=0.0, ball=False, t_a=t0, e=np.zeros(k),
                    Pa=None, Pc=None, tH=math.inf, follow=False, pred=None, tP=math.inf, r0=1.0,
                    pgoal=True, slide=None, v_pol=zero_m, slide_q=1.0)
         held.mode = "backup" if th_backup is not None else "learned"
@@ -107,7 +107,7 @@ class Held:
         """The rule of the current sample, as recorded in ``LearningResult.event_rule``."""
         return ("guard" if self.guard else "predict" if self.pred is not None else
                 "zone" if self.ball else "sliding" if self.slide is not None else
-                "model" if self.model else "lipschitz")
+                self.trigger.name if self.trigger is not None else "lipschitz")
 
 
 @dataclass(eq=False)

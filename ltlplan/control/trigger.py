@@ -1,4 +1,4 @@
-"""The event-triggering rule and the local Lipschitz bound of the held policy.
+"""The event-triggering rule's threshold and the local Lipschitz bound of the held policy.
 
 The rule is derived for this project's cost (docs/theory/cost.md; docs/theory/trigger.md "How the
 trigger is derived"): with the value ``V``, the policy ``u = lambda tanh(v(X) / lambda)`` greedy
@@ -21,8 +21,10 @@ event.  :func:`local_lipschitz` takes the largest Jacobian norm of ``v`` over a 
 fires when ``||X_hat - X||`` reaches the ball's radius, so the bound is never used outside the
 region where it was measured.
 
-The model rule (``trigger="model"``, and ``"auto"`` for a learned policy; implemented in
-``actor_critic._simulate`` because it needs the plant) checks the decrease itself: with the
+The rules themselves are parts in :mod:`ltlplan.control.triggers` (one class each, by name:
+:class:`~ltlplan.control.triggers.lipschitz.LipschitzTrigger` uses the functions here).  The
+model rule (``trigger="model"``, and ``"auto"`` for a learned policy;
+:class:`~ltlplan.control.triggers.model.ModelTrigger`) checks the decrease itself: with the
 held actor's value ``V_a = theta_u^T phi`` and the held input, ``Vdot_a - gamma V_a =
 theta_u^T omega(X, u_hat)`` (the critic's regressor), and the event fires when that exceeds
 ``-sigma (e_s^T Q e_s + R(u_hat))``.  Where ``V_a`` solves the policy equation this is

@@ -314,7 +314,7 @@ def test_extrapolation_is_the_default_and_evaluates_the_actor_from_the_lqr_warm_
     """critic_law defaults to extrapolation for every init ('auto' is an alias); from the admissible
     LQR warm start it is policy iteration (least-squares evaluation of the actor, no value
     iteration); from random or zero weights value iteration comes first."""
-    from ltlplan.control.actor_critic import _Setup  # noqa: F401  (the resolution lives there)
+    from ltlplan.control.setup import Setup  # noqa: F401  (the resolution lives there)
 
     assert BarrierActorCritic().critic_law == "extrapolation"
     for law in ("extrapolation", "auto"):

@@ -777,7 +777,6 @@ def test_predicted_hold_samples_again_when_the_plant_leaves_the_prediction(monke
     0.15 per second in x1): the measured state leaves the tube around the prediction, an event
     fires there and the next prediction starts from the measurement; the state stays in the set
     throughout."""
-    import ltlplan.control.actor_critic as ac
     from ltlplan.control import PredictedHold
 
     prob, x0, ctrl = _paper_circle()
@@ -786,7 +785,7 @@ def test_predicted_hold_samples_again_when_the_plant_leaves_the_prediction(monke
 
     def wrong_model(fun, span, w0, **kw):
         return real(lambda t, w: fun(t, w) + np.r_[0.01, np.zeros(w.size - 1)], span, w0, **kw)
-    monkeypatch.setattr(ac.scipy.integrate, "solve_ivp", wrong_model)
+    monkeypatch.setattr(scipy.integrate, "solve_ivp", wrong_model)   # the prediction's model only
     spec = PredictedHold(tolerance=0.6)
     res = ctrl.run(prob, run0.x_final, 5.0, t0=run0.t_final, predict=spec)
     assert res.n_events >= 4 and set(res.event_rule) == {"predict"}

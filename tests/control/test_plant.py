@@ -1,5 +1,5 @@
 """PlantModel (ltlplan.control.plant): the simulation's fast maps against the library's own
-(BarrierTransform, TransformedDynamics, saturation_cost, _Setup.input_at) and hand-computed
+(BarrierTransform, TransformedDynamics, saturation_cost, Setup.input_at) and hand-computed
 values; no ODE is integrated."""
 
 import math
