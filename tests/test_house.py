@@ -77,7 +77,6 @@ def test_no_function_over_150_lines(measured):
     assert measured.long_functions == [], house.report(measured)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 21: not met yet")
 def test_at_most_3_files_over_800_lines(measured):
     assert len(measured.long_files) <= 3, house.report(measured)
 
