@@ -38,6 +38,7 @@ import time
 from typing import Any, Callable
 
 import numpy as np
+import shapely
 
 from ..budget import remaining, wall_message
 from .signals import raise_pending
@@ -122,6 +123,18 @@ def _region_sign(predicate, region) -> _MarginFn:
     return fn
 
 
+def _obstacle_margin(polygon, states: tuple[int, int]) -> _MarginFn:
+    """Signed distance of the position to an (inflated) obstacle: positive outside, 1-Lipschitz."""
+    boundary = polygon.boundary
+
+    def fn(ts: np.ndarray, X: np.ndarray, zs: dict) -> np.ndarray:
+        pts = X[:, list(states)]
+        d = shapely.distance(shapely.points(pts), boundary)
+        inside = shapely.contains_xy(polygon, pts[:, 0], pts[:, 1])
+        return np.where(inside, -d, d)
+    return fn
+
+
 class Margins:
     """The margins of a mission's predicates, evaluated on many ``(t, x)`` at once.
 
@@ -159,6 +172,18 @@ class Margins:
                     self._fns.append(_region_sign(p, region))
                     self.lipschitz.append(False)
         self.track_refs = sorted(set(self.track_refs))
+        #: columns of the workspace's obstacles (after the predicates'), by obstacle name
+        self.obstacles: dict[str, int] = {}
+        ws = getattr(mission, "workspace", None)
+        if ws is not None:
+            implicit = set(getattr(ws, "implicit", ()))
+            for oname, poly in getattr(ws, "inflated", {}).items():
+                if oname in implicit:  # an implicit obstacle is a predicate: monitored above
+                    continue
+                self.obstacles[oname] = len(self.names)
+                self.names.append(f"obstacle {oname}")
+                self._fns.append(_obstacle_margin(poly, tuple(ws.states)))
+                self.lipschitz.append(True)
         self._trajectories = trajectories
         self.all_lipschitz = all(self.lipschitz)
 
@@ -325,16 +350,40 @@ class PredicateMonitor:
                 if tc >= t:
                     break
                 xc = dense(np.array([tc]))[0]
+                if self._hit_obstacle(tc, xc):
+                    self.cut = (tc, xc)
+                    return True
                 self._read(tc, xc)
                 if self.outcome == "violation":
                     self.cut = (tc, xc)  # the segment's trace ends at the violation
                     return True
+        if self._hit_obstacle(t, x):
+            return True
         self._read(t, x)
         if self.outcome is None:
             self._arrived(x)
         if self.outcome is None:
             self._check_budgets(t)
         return self.outcome is not None
+
+    def _hit_obstacle(self, t: float, x: np.ndarray) -> bool:
+        """A workspace obstacle (inflated by the clearance) holds the position: a violation.
+
+        The planner keeps every stage's safe set out of the inflated obstacles; the monitor
+        checks it on the run, so that a planning mistake is a reported violation, never a
+        satisfied verdict."""
+        r = self.runner
+        if self._margins is None:
+            self._margins = Margins(r.mission)
+        if not self._margins.obstacles:
+            return False
+        M = self._margins(np.array([t]), x[None, :])[0]
+        for oname, col in self._margins.obstacles.items():
+            if M[col] < 0:
+                r.obstacle_violation(t, x, oname, float(-M[col]))
+                self.outcome = "violation"
+                return True
+        return False
 
     def _arrived(self, x: np.ndarray) -> bool:
         """A workspace move (a stage with a waypoint) is complete when the automata are in its

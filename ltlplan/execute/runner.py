@@ -191,6 +191,18 @@ class Runner:
                                    source=src, target=dst, became_true=became_true,
                                    became_false=became_false, guard=guard, message=msg)
 
+    def obstacle_violation(self, t: float, x: np.ndarray, obstacle: str, depth: float) -> None:
+        """Record that the position entered a workspace obstacle (inflated by the clearance)."""
+        ws = self.mission.workspace
+        clearance = f" (inflated by the clearance {ws.clearance:g})" if ws.clearance > 0 else ""
+        msg = (f"safety violation at t = {t:.3f} s, x = {_fmt_vec(x)}: the position entered the "
+               f"workspace obstacle `{obstacle}`{clearance}, {depth:.3g} deep; the plan's safe "
+               f"sets exclude it, so the controller left its stage's safe set")
+        letter = self.letter or frozenset()
+        self.violation = Violation(t=float(t), x=tuple(float(v) for v in x), letter=letter,
+                                   automaton="workspace", source=self.qs, target=self.qs,
+                                   became_true=(), became_false=(), guard=None, message=msg)
+
     def _face_violation(self, result, stage, index: int, phase: str) -> str:
         """The controller stopped on a face of the stage's safe set.
 

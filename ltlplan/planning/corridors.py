@@ -99,6 +99,8 @@ class _Spaces:
             if ctx.ok_cell[c.index]:
                 self.by_letter.setdefault(ctx.cell_letter[c.index], []).append(c.polygon)
         self._letter_space: dict = {}
+        inflated = list(ctx.ws.inflated.values())
+        self.blocked = unary_union(inflated) if inflated else None
         self._loops: dict = {}
         self._whole: dict = {}
         self._eroded: dict = {}
@@ -120,7 +122,11 @@ class _Spaces:
                     keep.append(self._letter_space[a])
             U = unary_union(keep) if keep else B.difference(B)
             eps = 1e-7 * max(1.0, float(np.hypot(B.bounds[2] - B.bounds[0], B.bounds[3] - B.bounds[1])))
-            self._loops[key] = U.buffer(eps, join_style="mitre").buffer(-eps, join_style="mitre")
+            # the closing merges cells across rounding seams; it also fills any gap narrower
+            # than 2 eps, and an obstacle that thin (a wall 2e-6 wide on a 20 m map) was filled
+            # over and driven through: the inflated obstacles are cut out again
+            closed = U.buffer(eps, join_style="mitre").buffer(-eps, join_style="mitre")
+            self._loops[key] = closed.difference(self.blocked) if self.blocked is not None else closed
         return self._loops[key]
 
     def whole(self, src, dst):

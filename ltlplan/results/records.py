@@ -68,7 +68,8 @@ class Violation:
     letter : frozenset of str
         The letter that caused it.
     automaton : str
-        ``"cosafe"`` (rejecting sink reached) or ``"safe"`` (bad prefix read).
+        ``"cosafe"`` (rejecting sink reached), ``"safe"`` (bad prefix read) or ``"workspace"``
+        (the position entered a workspace obstacle: no predicate of the mission changed).
     source, target : Any
         The automaton's states before and after the letter.
     became_true, became_false : tuple of str
