@@ -39,7 +39,14 @@ from ..errors import HOAError
 from ._minimize import natural_key
 from .bdd import BDD
 
-__all__ = ["read_hoa"]
+__all__ = ["read_hoa", "MAX_STATES", "MAX_LABEL_DEPTH"]
+
+#: most states a deterministic HOA automaton may declare or use (checked before anything is
+#: allocated for them)
+MAX_STATES = 100_000
+
+#: deepest nesting of ``!`` and parentheses in a label
+MAX_LABEL_DEPTH = 200
 
 _TOKEN = re.compile(r"""
     (?P<ws>\s+)
@@ -154,8 +161,8 @@ class _Parser:
 
     # -- labels
     def label(self, depth: int = 0) -> int:
-        if depth > 200:
-            raise self.fail("label nested too deeply")
+        if depth > MAX_LABEL_DEPTH:
+            raise self.fail(f"label nested too deeply (more than {MAX_LABEL_DEPTH} levels of ! and ())")
         b = self.bdd
         r = self.conj(depth)
         while self.tok.kind == "punct" and self.tok.text == "|":
@@ -174,6 +181,8 @@ class _Parser:
     def lit(self, depth: int) -> int:
         tok = self.tok
         b = self.bdd
+        if depth > MAX_LABEL_DEPTH:
+            raise self.fail(f"label nested too deeply (more than {MAX_LABEL_DEPTH} levels of ! and ())")
         if tok.kind == "punct" and tok.text == "!":
             self.i += 1
             return b.not_(self.lit(depth + 1))
@@ -288,7 +297,12 @@ class _Parser:
                 aps_done = True
                 k = self.int_("the number of atomic propositions")
                 while self.tok.kind == "string":
-                    self.aps.append(_unquote(self.take("string").text))
+                    ap_tok = self.take("string")
+                    ap = _unquote(ap_tok.text)
+                    bad = next((c for c in ap if ord(c) < 32 or ord(c) == 127), None)
+                    if bad is not None:
+                        raise self.fail(f"AP name {ap!r} holds the control character {bad!r}", ap_tok)
+                    self.aps.append(ap)
                 if len(self.aps) != k:
                     raise self.fail(f"AP: declares {k} propositions but names {len(self.aps)}", h)
                 if len(set(self.aps)) != k:
@@ -509,7 +523,7 @@ def read_hoa(text: str, prefixes: str = "good") -> dict:
         raise TypeError(f"from_hoa() expects the text of an HOA file, not {type(text).__name__}")
     if prefixes not in ("good", "bad"):
         raise ValueError(f"prefixes must be 'good' or 'bad', not {prefixes!r}")
-    doc = _Parser(text).parse()
+    doc = _Parser(text, max_states=MAX_STATES).parse()
     n, start, b = doc["n"], doc["start"], doc["bdd"]
     if start is None:
         raise HOAError("the automaton has no initial state (no Start: line)", line=1, column=1)

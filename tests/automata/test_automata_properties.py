@@ -24,7 +24,7 @@ from itertools import combinations, product
 
 from hypothesis import given, settings, strategies as st
 
-from ltlplan.automata import translate
+from ltlplan.automata import Automaton, translate
 from ltlplan.logic.semantics import holds_lasso, holds_ltlf
 from ltlplan.logic.syntax import (Always, Atom, Eventually, Next, Not, Release, StrongRelease,
                                   Until, WeakUntil, and_, or_)
@@ -274,3 +274,59 @@ def test_fingerprints_on_larger_automata_match_plain_moore():
         finally:
             tr._fingerprint_blocks = saved
         assert a == b
+
+
+def _partition(block):
+    groups = {}
+    for q, b in enumerate(block):
+        groups.setdefault(b, []).append(q)
+    return sorted(map(tuple, groups.values()))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(1, 40), st.integers(0, 3), st.integers(1, 3), st.randoms(use_true_random=False))
+def test_hopcroft_refinement_gives_moores_partition(n, atoms, blocks, rnd):
+    # refine (Hopcroft with symbolic splitters) against refine_moore on random diagrams
+    from ltlplan.automata._minimize import intern_node, refine, refine_hopcroft, refine_moore
+
+    unique, nodes = {}, []
+
+    def diagram(level):
+        if level == atoms or rnd.random() < 0.2:
+            return ~rnd.randrange(n)
+        return intern_node(level, diagram(level + 1), diagram(level + 1), unique, nodes)
+
+    roots = [diagram(0) for _ in range(n)]
+    block = [rnd.randrange(blocks) for _ in range(n)]
+    want = _partition(refine_moore(nodes, roots, list(block)))
+    assert _partition(refine_hopcroft(nodes, roots, list(block))) == want
+    assert _partition(refine(nodes, roots, list(block))) == want
+    # the hand-over: one Moore round, then Hopcroft from the partition reached
+    from ltlplan.automata import _minimize
+
+    saved = _minimize.MOORE_ROUNDS, _minimize.HOPCROFT_STATES
+    _minimize.MOORE_ROUNDS, _minimize.HOPCROFT_STATES = 1, 0
+    try:
+        assert _partition(refine(nodes, roots, list(block))) == want
+    finally:
+        _minimize.MOORE_ROUNDS, _minimize.HOPCROFT_STATES = saved
+
+
+def test_a_long_hoa_chain_is_read_in_linear_time():
+    # main: from_hoa of a 10,000-state chain (300 KB) took 63 s (Moore's rounds: quadratic)
+    import time
+
+    def chain(n):
+        body = "".join(f"State: {i}{' {0}' if i == n - 1 else ''}\n[0] {min(i + 1, n - 1)}\n[!0] {i}\n"
+                       for i in range(n))
+        return f'HOA: v1\nStates: {n}\nStart: 0\nAP: 1 "p"\nAcceptance: 1 Inf(0)\n--BODY--\n{body}--END--\n'
+
+    t0 = time.process_time()
+    small = Automaton.from_hoa(chain(1000))
+    t_small = time.process_time() - t0
+    t0 = time.process_time()
+    big = Automaton.from_hoa(chain(10000))
+    t_big = time.process_time() - t0
+    assert small.num_states == 1000 and big.num_states == 10000  # nothing merges in a chain
+    assert big.accepts([{"p"}] * 9999) and not big.accepts([{"p"}] * 9998)
+    assert t_big < 30 * max(t_small, 0.01)  # 10x the states: about 10x the time, not 100x
