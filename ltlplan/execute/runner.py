@@ -195,7 +195,7 @@ class Runner:
         """Record that the position entered a workspace obstacle (inflated by the clearance)."""
         ws = self.mission.workspace
         clearance = f" (inflated by the clearance {ws.clearance:g})" if ws.clearance > 0 else ""
-        msg = (f"safety violation at t = {t:.3f} s, x = {_fmt_vec(x)}: the position entered the "
+        msg = (f"safety violation at t = {t:.3f} s, x = {fmt_vec(x)}: the position entered the "
                f"workspace obstacle `{obstacle}`{clearance}, {depth:.3g} deep; the plan's safe "
                f"sets exclude it, so the controller left its stage's safe set")
         letter = self.letter or frozenset()
