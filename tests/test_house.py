@@ -1,8 +1,5 @@
-"""The house's targets (issue 21), measured by ``bench/house.py`` from the source.
-
-Targets not met yet are ``xfail(strict=True)``: they fail the suite the day they are met, so the
-mark is removed then.
-"""
+"""The house's targets (issue 21), measured by ``bench/house.py`` from the source: every one is
+met; a change that breaks one fails here."""
 
 from __future__ import annotations
 
@@ -72,7 +69,6 @@ def test_at_most_40_function_local_imports_of_the_package(measured):
     assert measured.local_import_total <= 40, house.report(measured)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 21: not met yet")
 def test_no_function_over_150_lines(measured):
     assert measured.long_functions == [], house.report(measured)
 

@@ -193,60 +193,8 @@ def cheapest_lasso(automaton, graph, start: Hashable, *, alpha: float = 1.0,
         raise InvalidArgumentError(f"the start {start!r} is not a node of the letter graph")
     if automaton.num_sets > 1:
         automaton = automaton.degeneralize()
-    letter_of = _letter_function(graph, letter)
-    every = automaton.num_sets == 0
-    adj = graph.adj
-
-    cache: dict[tuple[int, Any], list[tuple[int, bool]]] = {}
-
-    def moves(q: int, v) -> list[tuple[int, bool]]:
-        key = (q, v)
-        hit = cache.get(key)
-        if hit is None:
-            hit = cache[key] = [(t, every or 0 in m)
-                                for t, m in automaton.successors(q, letter_of(v))]
-        return hit
-
-    def cost_of(v, u) -> float:
-        w = adj[v][u].get(weight, 1)
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0:
-            raise InvalidArgumentError(f"edge {v!r} -> {u!r}: {weight!r} must be a finite "
-                                       f"number >= 0, got {w!r}")
-        return float(w)
-
-    def successors(s):
-        v, q = s
-        out = moves(q, v)
-        if not out:
-            return
-        for u in adj[v]:
-            w = cost_of(v, u)
-            for t, acc in out:
-                yield (u, t), w, acc
-
-    counter = itertools.count()
-
-    def dijkstra(sources, target=None, bound=math.inf):
-        """Distances and predecessors from ``sources`` [(state, dist, pred)]; stops when
-        ``target`` is settled or the distance reaches ``bound``."""
-        dist: dict = {}
-        pred: dict = {}
-        heap = [(d, next(counter), s, p) for s, d, p in sources]
-        heapq.heapify(heap)
-        while heap:
-            d, _, s, p = heapq.heappop(heap)
-            if s in dist:
-                continue
-            if d >= bound:
-                break
-            dist[s] = d
-            pred[s] = p
-            if s == target:
-                break
-            for t, w, _ in successors(s):
-                if t not in dist:
-                    heapq.heappush(heap, (d + w, next(counter), t, s))
-        return dist, pred
+    prod = _Product(automaton, graph, _letter_function(graph, letter), weight)
+    successors, dijkstra, counter = prod.successors, prod.dijkstra, prod.counter
 
     s0 = (start, 0)
     if automaton.is_empty():
@@ -286,6 +234,70 @@ def cheapest_lasso(automaton, graph, start: Hashable, *, alpha: float = 1.0,
     return Lasso(prefix=tuple(v for v, _ in prefix), cycle=tuple(v for v, _ in cycle),
                  prefix_states=tuple(q for _, q in prefix), cycle_states=tuple(q for _, q in cycle),
                  prefix_cost=d, cycle_cost=c, alpha=alpha)
+
+
+class _Product:
+    """The lazy product of a (state-based or one-set) Büchi automaton with the letter graph:
+    states ``(node, q)``, edges ``((v, q), (u, t))`` for each graph edge ``v -> u`` and each
+    automaton move ``q -> t`` on ``v``'s letter, flagged accepting when the move is."""
+
+    def __init__(self, automaton, graph, letter_of: Callable[[Any], frozenset], weight: str) -> None:
+        self.automaton = automaton
+        self.adj = graph.adj
+        self.letter_of = letter_of
+        self.weight = weight
+        self.every = automaton.num_sets == 0
+        self.cache: dict[tuple[int, Any], list[tuple[int, bool]]] = {}
+        #: tie-breaker of the heaps (shared by every search, so that ties break the same way)
+        self.counter = itertools.count()
+
+    def moves(self, q: int, v) -> list[tuple[int, bool]]:
+        key = (q, v)
+        hit = self.cache.get(key)
+        if hit is None:
+            hit = self.cache[key] = [(t, self.every or 0 in m)
+                                     for t, m in self.automaton.successors(q, self.letter_of(v))]
+        return hit
+
+    def cost_of(self, v, u) -> float:
+        w = self.adj[v][u].get(self.weight, 1)
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0:
+            raise InvalidArgumentError(f"edge {v!r} -> {u!r}: {self.weight!r} must be a finite "
+                                       f"number >= 0, got {w!r}")
+        return float(w)
+
+    def successors(self, s):
+        v, q = s
+        out = self.moves(q, v)
+        if not out:
+            return
+        for u in self.adj[v]:
+            w = self.cost_of(v, u)
+            for t, acc in out:
+                yield (u, t), w, acc
+
+    def dijkstra(self, sources, target=None, bound=math.inf):
+        """Distances and predecessors from ``sources`` [(state, dist, pred)]; stops when
+        ``target`` is settled or the distance reaches ``bound``."""
+        dist: dict = {}
+        pred: dict = {}
+        counter = self.counter
+        heap = [(d, next(counter), s, p) for s, d, p in sources]
+        heapq.heapify(heap)
+        while heap:
+            d, _, s, p = heapq.heappop(heap)
+            if s in dist:
+                continue
+            if d >= bound:
+                break
+            dist[s] = d
+            pred[s] = p
+            if s == target:
+                break
+            for t, w, _ in self.successors(s):
+                if t not in dist:
+                    heapq.heappush(heap, (d + w, next(counter), t, s))
+        return dist, pred
 
 
 def _path(pred: dict, s, stop=None) -> list:
