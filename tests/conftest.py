@@ -3,7 +3,7 @@
 Two tiers (the scheme of pytest's documentation, "Control skipping of tests according to command
 line option"): ``pytest`` runs the fast tier, every test not marked ``@pytest.mark.slow``;
 ``pytest --runslow`` runs both tiers (CI does). Mark a test ``slow`` when it takes more than about
-a second on its own (end-to-end runs, long simulations, subprocesses, the Dask cluster): the fast
+half a second on its own (end-to-end runs, long simulations, subprocesses, the Dask cluster): the fast
 tier must stay under a minute on 2 cores.
 
 Hypothesis profiles (tests/tiers.py): ``default``, each property test's own number of fixed
