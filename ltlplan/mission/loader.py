@@ -49,6 +49,7 @@ from .build_regions import RegionBuilder
 from .build_spec import SpecBuilder
 from .build_system import SystemBuilder
 from .model import ControllerSpec, Mission, SimulationSpec
+from .schema import MISSION_NAME
 from .yamlsafe import Document, load_yaml_file, load_yaml_text
 
 __all__ = ["load_mission", "load_mission_text", "build_mission", "with_overrides", "Builder",
@@ -227,6 +228,11 @@ class Builder(SystemBuilder, RegionBuilder, SpecBuilder):
         controller = self._controller(data["controller"])
         simulation = self._simulation(data["simulation"])
         name = data["name"] or self.default_name
+        if not data["name"] and not MISSION_NAME.match(str(name)):
+            raise self.error("name", f"the mission has no `name:` and its file's name `{name}` is "
+                                     f"no valid mission name (letters A-Z, a-z, digits, _ . -; not "
+                                     f"starting with . or -): it names the output folder",
+                             hint="add a line `name: my_mission` to the file")
         kwargs = {}
         fields = getattr(Mission, "__dataclass_fields__", {})
         if "description" in fields:

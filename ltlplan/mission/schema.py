@@ -21,9 +21,14 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
+
 from .yamlsafe import child_path
+
+#: what a mission name may be (it names the output folder)
+MISSION_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$")
 
 __all__ = ["MISSION", "Field", "Record", "Variants", "Seq", "MapOf", "Either", "Number", "Integer",
            "Boolean", "String", "Expression", "AnyValue", "check", "json_schema", "all_key_paths",
@@ -336,7 +341,7 @@ SIMULATION = Record({
 })
 
 MISSION = Record({
-    "name": Field(String(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$"), default=None,
+    "name": Field(String(pattern=MISSION_NAME.pattern), default=None,
                   doc="Mission name (output folder); default: the file name without extension."),
     "description": Field(String(), default=None, doc="Free text."),
     "system": Field(SYSTEM, required=True, doc="The plant."),

@@ -305,3 +305,17 @@ def test_formula_hint_is_printed_once(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "did you mean `G F`?" in err
     assert "hint: separate operators with spaces" in err and "hint: hint:" not in err
+
+
+def test_a_file_name_that_is_no_mission_name_needs_a_name_key(tmp_path, capsys):
+    # main: `ü名.yaml` without `name:` skipped the name rule (the file's name named the output
+    # folder unchecked); with `name:` the same file is fine
+    path = tmp_path / "ü名.yaml"
+    path.write_text(BASE, encoding="utf-8")
+    with pytest.raises(MissionError, match="its file's name `ü名` is no valid mission name") as exc:
+        ltlplan.load_mission(path)
+    assert exc.value.key == "name" and "add a line `name: my_mission`" in exc.value.hint
+    assert main(["check", str(path)]) == 2
+    assert "ü名.yaml" in capsys.readouterr().err
+    path.write_text("name: named\n" + BASE, encoding="utf-8")
+    assert ltlplan.load_mission(path).name == "named"
