@@ -1,4 +1,6 @@
-"""``ltlplan translate``: print the good-prefix (or bad-prefix) automaton of a formula.
+"""``ltlplan translate``: print the good-prefix (or bad-prefix) DFA of a formula, or with
+``--buchi`` a Büchi automaton of any LTL formula; ``-F FILE`` (``-``: standard input) reads one
+formula a line and writes the automata one after the other.
 
 Examples
 --------
@@ -17,12 +19,14 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Iterable, Iterator, TextIO
+from typing import Any, Iterable, Iterator, TextIO
 
 from ..automata.automaton import Automaton
+from ..automata.buchi import BuchiAutomaton, translate_buchi
 from ..automata.translate import translate
-from ..errors import FormulaClassError
+from ..errors import FormulaClassError, InvalidArgumentError, LTLSyntaxError
 from ..logic import is_cosafe, is_safe, parse, to_string
+from ..mission.yamlsafe import read_text_file
 
 __all__ = ["register", "format_text", "iter_text"]
 
@@ -97,37 +101,99 @@ def _write_lines(lines: Iterable[str], out: TextIO, chunk: int = 1 << 20) -> Non
         out.write("\n".join(buf))
 
 
-def _handler(args: argparse.Namespace) -> int:
+#: largest formula file ``-F`` reads (and standard input), in bytes
+MAX_FORMULA_BYTES = 10_000_000
+
+
+def _formulas(args: argparse.Namespace) -> list[tuple[str, str, str | None, int]]:
+    """(formula text, where, file text, line) of the command line's formula and ``-F`` files.
+
+    A ``-F`` file (``-``: standard input) holds one formula a line; blank lines and lines
+    starting with ``#`` are skipped.
+    """
+    out: list[tuple[str, str, str | None, int]] = []
+    if args.formula is not None:
+        out.append((args.formula, "the formula", None, 1))
+    for name in args.files or ():
+        if name == "-":
+            text = sys.stdin.read(MAX_FORMULA_BYTES + 1)
+            if len(text) > MAX_FORMULA_BYTES:
+                raise InvalidArgumentError(f"standard input: more than {MAX_FORMULA_BYTES} bytes "
+                                           "of formulas")
+            shown = "<stdin>"
+        else:
+            text = read_text_file(name, max_bytes=MAX_FORMULA_BYTES, what="formula file")
+            shown = name
+        for i, line in enumerate(text.split("\n"), 1):
+            if line.strip() and not line.lstrip().startswith("#"):
+                out.append((line, shown, text, i))
+    if not out:
+        raise InvalidArgumentError("no formula: give one, or -F FILE (one formula a line; - for "
+                                   "standard input)")
+    return out
+
+
+def _parse_at(text: str, where: str, whole: str | None, line: int):
+    """Parse one formula; a syntax error in a file names the file and its line."""
     try:
-        a = translate(args.formula, prefixes="bad" if args.safe else "good",
-                      max_states=args.max_states)
+        return parse(text)
+    except LTLSyntaxError as exc:
+        if whole is None:
+            raise
+        raise LTLSyntaxError(f"{where}: {exc.reason}", line=line, column=exc.column, text=whole,
+                             length=exc.length, hint=exc.hint) from None
+
+
+def _dfa(f, text: str, args: argparse.Namespace) -> Automaton:
+    try:
+        return translate(f, prefixes="bad" if args.safe else "good", max_states=args.max_states)
     except FormulaClassError as exc:
-        f = parse(args.formula)
+        hint = None
         if not args.safe and is_safe(f):
-            raise FormulaClassError(f"{exc}\n  hint: the formula is safe: add --safe for the DFA "
-                                    "of its bad prefixes", subformula=exc.subformula,
-                                    operator=exc.operator, column=exc.column) from None
-        if args.safe and is_cosafe(f):
-            raise FormulaClassError(f"{exc}\n  hint: the formula is co-safe: drop --safe for the "
-                                    "DFA of its good prefixes", subformula=exc.subformula,
-                                    operator=exc.operator, column=exc.column) from None
-        raise
-    out = sys.stdout
-    if args.summary:
-        _write_lines(_summary(a), out)
-        return 0
-    if args.format == "hoa":
-        lines: Iterable[str] = a.iter_hoa()
-    elif args.format == "dot":
-        lines = a.iter_dot()
-    elif args.format == "json":
-        lines = a.iter_json()
-    else:
-        lines = iter_text(a)
-    if args.format != "text":  # the summary, where it cannot spoil the document
-        print(f"ltlplan translate: {a.num_states} states, {a.num_edges} edges, "
-              f"{len(a.atoms)} atoms; {args.format} on standard output", file=sys.stderr)
-    _write_lines(lines, out)
+            hint = "the formula is safe: add --safe for the DFA of its bad prefixes"
+        elif args.safe and is_cosafe(f):
+            hint = "the formula is co-safe: drop --safe for the DFA of its good prefixes"
+        else:
+            hint = "the formula is neither co-safe nor safe: add --buchi for a Büchi automaton"
+        raise FormulaClassError(f"{exc}\n  hint: {hint}", subformula=exc.subformula,
+                                operator=exc.operator, column=exc.column) from None
+
+
+def _lines_of(a: Any, fmt: str) -> Iterable[str]:
+    if fmt == "hoa":
+        return a.iter_hoa()
+    if fmt == "dot":
+        return a.iter_dot()
+    if fmt == "json":
+        return a.iter_json()
+    return a.iter_text() if isinstance(a, BuchiAutomaton) else iter_text(a)
+
+
+def _handler(args: argparse.Namespace) -> int:
+    if args.buchi and args.safe:
+        raise InvalidArgumentError("--safe and --buchi cannot be used together (--buchi takes "
+                                   "any formula)")
+    if args.tgba and not args.buchi:
+        raise InvalidArgumentError("--tgba goes with --buchi (a transition-based generalized "
+                                   "Büchi automaton)")
+    items = _formulas(args)
+    if args.format == "json" and (args.buchi or len(items) > 1):
+        raise InvalidArgumentError("--format json writes one DFA: use hoa for Büchi automata or "
+                                   "for several formulas (one HOA stream, as Spot writes)")
+    parsed = [_parse_at(text, where, whole, line) for text, where, whole, line in items]
+    out = sys.stdout  # every formula parses before anything is written
+    for k, ((text, _where, _whole, _line), f) in enumerate(zip(items, parsed)):
+        a: Any = (translate_buchi(f, state_based=not args.tgba, max_states=args.max_states)
+                  if args.buchi else _dfa(f, text, args))
+        if args.summary:
+            _write_lines(a.summary() if isinstance(a, BuchiAutomaton) else _summary(a), out)
+            continue
+        if args.format == "text" and k > 0:
+            out.write("\n")  # a blank line between the tables of several formulas
+        if args.format != "text":  # the summary, where it cannot spoil the document
+            print(f"ltlplan translate: {a.num_states} states, {a.num_edges} edges, "
+                  f"{len(a.atoms)} atoms; {args.format} on standard output", file=sys.stderr)
+        _write_lines(_lines_of(a, args.format), out)
     out.flush()
     return 0
 
@@ -145,14 +211,26 @@ def _positive(text: str) -> int:
 def register(subparsers) -> None:
     """Add the ``translate`` sub-command."""
     p = subparsers.add_parser(
-        "translate", help="print the minimal DFA of good (or, with --safe, bad) prefixes",
+        "translate", help="print the minimal DFA of good (or, with --safe, bad) prefixes, or "
+                          "with --buchi a Büchi automaton",
         description=("Translate a co-safe formula into the minimal complete DFA of its good "
-                     "prefixes, or with --safe a safe formula into the DFA of its bad prefixes. "
+                     "prefixes, or with --safe a safe formula into the DFA of its bad prefixes, "
+                     "or with --buchi any LTL formula into a Büchi automaton. "
                      "States are 0..n-1 in breadth-first order from the initial state 0; the "
                      "rejecting sink is counted when it exists."))
-    p.add_argument("formula", help='the formula, e.g. "F p2 & (!p2 U p1)"')
+    p.add_argument("formula", nargs="?", default=None,
+                   help='the formula, e.g. "F p2 & (!p2 U p1)" (or give -F)')
+    p.add_argument("-F", dest="files", action="append", metavar="FILE",
+                   help="read formulas from FILE, one a line (blank lines and # comments "
+                        "skipped; - for standard input); repeatable. Several automata are "
+                        "written one after the other (one HOA stream, as Spot's tools do)")
     p.add_argument("--safe", action="store_true",
                    help="the formula is safe: build the automaton of its bad prefixes")
+    p.add_argument("--buchi", action="store_true",
+                   help="any LTL formula: a state-based Büchi automaton (infinite words) "
+                        "instead of the DFA of good or bad prefixes")
+    p.add_argument("--tgba", action="store_true",
+                   help="with --buchi: a transition-based generalized Büchi automaton (smaller)")
     p.add_argument("--format", choices=("text", "hoa", "dot", "json"), default="text",
                    help="output format (default: text, a summary and a table of the states); "
                         "the automaton is written one state at a time, and for hoa, dot and "

@@ -190,8 +190,8 @@ def test_cli(capsys):
     assert "co-safe" in err and "add --safe" in err
     assert main(["translate", "F p", "--safe"]) == 2
     assert "drop --safe" in capsys.readouterr().err
-    assert main(["translate", "G F p"]) == 2     # neither class: no hint
-    assert "hint" not in capsys.readouterr().err
+    assert main(["translate", "G F p"]) == 2     # neither class: the Büchi automaton is the way
+    assert "hint: the formula is neither co-safe nor safe: add --buchi" in capsys.readouterr().err
     assert main(["translate", "F ("]) == 2
     assert main(["translate", coverage(10), "--max-states", "50"]) == 2
     err = capsys.readouterr().err
