@@ -120,14 +120,34 @@ def _guarded(args_list: list[str], debug: bool) -> int:
     return code
 
 
+#: options of ``ltlplan`` itself (before any command)
+_TOP_OPTIONS = ("-h", "--help", "--version")
+
+
+def _runs_by_default(args: list[str], known: set[str]) -> bool:
+    """Whether the command line names no command and so means ``ltlplan run ...``: its first
+    word is a mission (not an option, not a command), or it starts with options of ``run``
+    (``ltlplan -q M.yaml``) and no word is a command."""
+    if "run" not in known:
+        return False
+    if not args[0].startswith("-"):
+        return args[0] not in known
+    return args[0] not in _TOP_OPTIONS and not any(a in known for a in args)
+
+
 def _boundary(args_list: list[str], debug: bool) -> int:
     """:func:`_guarded` without the check of swallowed signals."""
     try:
         parser = build_parser()
         known = {name for action in parser._actions if isinstance(action, argparse._SubParsersAction)
                  for name in action.choices}
-        # `ltlplan MISSION.yaml ...` is `ltlplan run MISSION.yaml ...`
-        if args_list and not args_list[0].startswith("-") and args_list[0] not in known and "run" in known:
+        if not args_list:  # a bare `ltlplan`: how to use it, and a usage error's code
+            parser.print_usage(sys.stderr)
+            print("ltlplan: error: no mission or command given: try 'ltlplan MISSION.yaml' or "
+                  "'ltlplan --help'", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        if _runs_by_default(args_list, known):
+            # `ltlplan MISSION.yaml ...` and `ltlplan -q MISSION.yaml ...` are `ltlplan run ...`
             args_list.insert(0, "run")
         try:
             args = parser.parse_args(args_list)
@@ -135,7 +155,7 @@ def _boundary(args_list: list[str], debug: bool) -> int:
             return exc.code if isinstance(exc.code, int) else (EXIT_OK if exc.code is None else EXIT_BAD_INPUT)
         if not getattr(args, "handler", None):
             parser.print_help()
-            return EXIT_OK if not args_list else EXIT_BAD_INPUT
+            return EXIT_BAD_INPUT
         return int(args.handler(args))
     except KeyboardInterrupt:
         print("ltlplan: interrupted", file=sys.stderr)
