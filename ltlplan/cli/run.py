@@ -74,7 +74,7 @@ class ProgressLine(StatusLine):
         now = time.monotonic()
         if p.phase == "done":  # a segment ended: leave one line for it
             what = "hold" if p.segment_phase == "hold" or p.stage is None else \
-                f"stage {p.segment}: {p.stage.source}->{p.stage.target}"
+                f"{_stage_words(p)}: {p.stage.source}->{p.stage.target}"
             line = (f"  {what}: {p.outcome} at t = {p.t:.2f} s after {p.t_segment:.2f} s, "
                     f"{p.events if p.events is not None else '?'} events / {p.checks} steps")
             self.show(line, keep=True)
@@ -87,12 +87,20 @@ class ProgressLine(StatusLine):
             what = "hold"
         else:
             goal = getattr(p.stage, "goal", None)
-            what = f"stage {p.segment}: {p.stage.source}->{p.stage.target}" + (f" ({goal})" if goal else "")
+            what = f"{_stage_words(p)}: {p.stage.source}->{p.stage.target}" + (f" ({goal})" if goal else "")
         letter = "{" + ",".join(sorted(p.letter)) + "}"
         line = (f"  {what}  t = {p.t:8.2f} s  [{p.t_segment:6.2f}/{p.duration:g} s]  "
                 f"events {p.events if p.events is not None else '?':>5}  steps {p.checks:6d}  "
                 f"letter {letter}  q = {p.cosafe_state}")
         self.show(line)
+
+
+def _stage_words(p) -> str:
+    """``stage k/N`` (the k-th stage run, of N run and planned), or ``stage SEGMENT``."""
+    if getattr(p, "stage_of", None):
+        k, n = p.stage_of
+        return f"stage {k}/{n}"
+    return f"stage {p.segment}"
 
 
 def handle(args: argparse.Namespace) -> int:

@@ -102,6 +102,8 @@ class Runner:
         self.budget_message: str | None = None  # a stop by a budget (from the segment's monitor)
         self.accepted = False
         self.plan = None
+        #: (k, N) of the stage being run: the k-th stage, of N run and planned so far
+        self.stage_of: tuple[int, int] | None = None
         self.warnings: list[str] = []
         self.input_bound: float | None = None
         self.t = 0.0
@@ -286,7 +288,8 @@ class Runner:
                                    checks=mon.checks, letter=self.letter or frozenset(),
                                    cosafe_state=self.q, safe_state=self.qs,
                                    events=mon.events if events is None else events,
-                                   outcome=outcome, segment_phase=mon.phase))
+                                   outcome=outcome, segment_phase=mon.phase,
+                                   stage_of=self.stage_of if mon.phase == "stage" else None))
         except Exception:  # noqa: BLE001 - a broken progress display must not end the mission
             self.progress = None
 
@@ -506,6 +509,7 @@ class Runner:
                 stages.pop(0)
             last_seg: Segment | None = None
             last_ctrl = None
+            k_stage = 0
             expected = stages[0].source if stages else None
             while not self.accepted:
                 raise_pending()
@@ -522,6 +526,8 @@ class Runner:
                     if not stages or stages[0].source != self.q:
                         raise _Stop("no-plan", f"the planner gave no stage from co-safe state {self.q}")
                 stage = stages.pop(0)
+                k_stage += 1
+                self.stage_of = (k_stage, k_stage + len(stages))
                 used = self.t - t_start
                 remaining = sim.total_time - used
                 if remaining <= 1e-12:

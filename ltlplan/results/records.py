@@ -148,6 +148,9 @@ class Progress:
         The segment's outcome, in the ``"done"`` report.
     segment_phase : str or None
         ``"stage"`` or ``"hold"``: what the segment is (also in the ``"done"`` report).
+    stage_of : (int, int) or None
+        ``(k, N)`` in a stage: it is the k-th stage run, of the N that the plan being followed
+        gives so far (the stages run and those still planned; a replan can change N).
     letter : frozenset of str
         Current letter.
     cosafe_state, safe_state : Any
@@ -167,6 +170,7 @@ class Progress:
     events: int | None = None
     outcome: str | None = None
     segment_phase: str | None = None
+    stage_of: tuple[int, int] | None = None
 
 
 @dataclass(frozen=True, eq=False)

@@ -136,3 +136,23 @@ def test_bad_controller_setting_exits_2_and_says_so(tmp_path, capsys):
     assert "Q" in capsys.readouterr().err
     rep = json.loads((tmp_path / "report.json").read_text())
     assert rep["complete"] is False and rep["reason"] == "error" and "Q" in rep["error"]
+
+
+@pytest.mark.slow
+def test_progress_says_stage_k_of_n():
+    # the progress line named only the segment; a run of many stages did not say how far it was
+    buf = io.StringIO()
+    line = ProgressLine(buf)
+    stage = type("S", (), {"source": 2, "target": 3, "goal": "p2"})()
+    line(ex.Progress(segment=3, phase="stage", stage=stage, t=1.5, t_segment=1.5, duration=60,
+                     checks=42, letter=frozenset(), cosafe_state=2, safe_state=0, stage_of=(2, 5)))
+    assert "stage 2/5: 2->3 (p2)" in buf.getvalue()
+    # a real run: the paper example's two stages report 1/2 then 2/2, the hold none
+    import ltlplan
+    from ltlplan.mission.loader import load_mission
+
+    seen = []
+    m = load_mission(Path(__file__).resolve().parents[2] / "missions" / "paper_example.yaml",
+                     overrides={"simulation.hold_time": 0.5})
+    ltlplan.run(m, progress=lambda p: seen.append((p.segment_phase, p.stage_of)))
+    assert [s for s in dict.fromkeys(seen)] == [("stage", (1, 2)), ("stage", (2, 2)), ("hold", None)]
