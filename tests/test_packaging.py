@@ -81,7 +81,6 @@ _PY311 = [  # (pattern, what) of Python 3.11+ features that break 3.10
 ]
 
 
-@pytest.mark.slow
 def test_no_python_311_only_features_in_the_package():
     # the suite is also run under Python 3.10 by hand (see docs/development.md); this catches
     # the usual 3.11-only syntax and names statically on every run
@@ -103,15 +102,19 @@ def test_the_checker_catches_311_features(tmp_path):
     assert any(p.search("from typing import Any, Self") for p, _ in _PY311)
 
 
-@pytest.mark.slow
-def test_every_subpackage_is_installed_and_every_import_is_a_dependency():
-    # a subpackage missing from [tool.setuptools] packages is absent from the wheel (CI's install)
-    import ast
-
+def test_every_subpackage_is_installed():
+    # a subpackage missing from [tool.setuptools] packages is absent from the wheel (CI's install):
+    # control/holds and control/triggers were, and every test of the wheel failed to import them
     root = Path(__file__).resolve().parents[1]
     listed = set(_pyproject()["tool"]["setuptools"]["packages"])
     found = {".".join(p.parent.relative_to(root).parts) for p in (root / "ltlplan").rglob("__init__.py")}
     assert found - {"ltlplan.grammar"} <= listed, sorted(found - listed)
+
+
+def test_every_import_is_a_dependency():
+    import ast
+
+    root = Path(__file__).resolve().parents[1]
     deps = {d.split(">")[0].split("[")[0].split("=")[0].strip().lower()
             for d in _pyproject()["project"]["dependencies"]}
     third = set()
