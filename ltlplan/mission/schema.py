@@ -27,6 +27,12 @@ from typing import Any, Callable, Mapping
 
 from .yamlsafe import child_path
 
+#: most vertices of a polygon (a region or an obstacle): the free space around a 256-gon is
+#: already about 1,200 convex cells (15 s to plan); a 5,000-vertex outline planned past 120 s
+#: and 3.3 GB.  A finer outline is simplified first (simplify, then buffer outwards by the
+#: same tolerance, so that the simplified obstacle still covers the original)
+MAX_POLYGON_VERTICES = 256
+
 #: what a mission name may be (it names the output folder)
 MISSION_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$")
 
@@ -250,9 +256,10 @@ REGION = Variants(by="type", forms={
     }, doc="A polytope lower <= A x <= upper."),
     "polygon": Record({
         "type": Field(String(), required=True),
-        "vertices": Field(Seq(Seq(Number(), min_items=2, max_items=2), min_items=3), required=True,
+        "vertices": Field(Seq(Seq(Number(), min_items=2, max_items=2), min_items=3,
+                              max_items=MAX_POLYGON_VERTICES), required=True,
                           doc="Vertices [x, y] in order around the boundary (not closed; "
-                              "convex or not, no self-intersection)."),
+                              f"convex or not, no self-intersection; at most {MAX_POLYGON_VERTICES})."),
         "states": Field(Seq(String(identifier=True), min_items=2, max_items=2), default=None,
                         doc="The two position states of the plane (default: the workspace's)."),
     }, doc="A polygon in the plane of two position states (the workspace plane)."),
@@ -273,8 +280,10 @@ PREDICATE = Variants(by=None, markers={"track": "track", "inside": "inside"}, fo
 PAIR = Seq(Number(), min_items=2, max_items=2)
 OBSTACLE = Variants(by=None, markers={"polygon": "polygon", "box": "box"}, forms={
     "polygon": Record({
-        "polygon": Field(Seq(PAIR, min_items=3), required=True,
-                         doc="Vertices [x, y] in order around the boundary (no self-intersection)."),
+        "polygon": Field(Seq(PAIR, min_items=3, max_items=MAX_POLYGON_VERTICES), required=True,
+                         doc="Vertices [x, y] in order around the boundary (no self-intersection; "
+                             f"at most {MAX_POLYGON_VERTICES}: a finer outline cuts the free space "
+                             "into thousands of cells)."),
     }, doc="A polygonal obstacle."),
     "box": Record({
         "box": Field(MapOf(PAIR), required=True,

@@ -66,3 +66,24 @@ def test_bad_workspace_exit_2_with_position(name, tmp_path, capsys):
     assert f"{path}:{line}:{col}:" in err, err
     assert message in err
     assert "Traceback" not in err
+
+
+def test_a_polygon_with_too_many_vertices_is_refused_before_planning(tmp_path):
+    # main: a 5,000-vertex obstacle planned past 120 s and 3.3 GB
+    import math
+    import time
+
+    from ltlplan.errors import MissionError
+    from ltlplan.mission.loader import load_mission_text
+    from ltlplan.mission.schema import MAX_POLYGON_VERTICES
+
+    from workspace_fixtures import polygon_mission_text
+
+    ring = [[2 * math.cos(2 * math.pi * i / 5000), 2 * math.sin(2 * math.pi * i / 5000)] for i in range(5000)]
+    text = polygon_mission_text(obstacles={"rock": ring}, regions={"goal": [[5, -1], [8, -1], [8, 1], [5, 1]]},
+                                cosafe="F goal", x0=(-6, 0), bounds=(-10, 10, -10, 10))
+    t0 = time.monotonic()
+    with pytest.raises(MissionError, match=f"expected at most {MAX_POLYGON_VERTICES} entries, found 5000") as exc:
+        load_mission_text(text, name="rock")
+    assert exc.value.key == "workspace.obstacles.rock.polygon" and exc.value.line is not None
+    assert time.monotonic() - t0 < 30
