@@ -13,7 +13,7 @@ if __name__ == "__main__":  # pragma: no cover
     # yet.  SIGTERM from here raises SystemExit(143) and SIGINT KeyboardInterrupt, both recorded,
     # so that an error a library makes of them (numpy's ImportError), or an exception lost in a
     # callback, is still exit 143 / 130 (ltlplan.cli's error boundary and the run's monitor ask).
-    from ._startup import interrupt, quiet_unraisable_signals, terminated
+    from ._startup import interrupt, quiet_unraisable_signals, received_signal, terminated
 
     if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
         signal.signal(signal.SIGTERM, terminated)
@@ -26,7 +26,14 @@ if __name__ == "__main__":  # pragma: no cover
         code = main()
     except KeyboardInterrupt:
         code = 130
-    from ._startup import received_signal
+    except BaseException:
+        # a signal that arrived while the command line was imported can come out as another
+        # error: raised inside a class body it is "RuntimeError: Error calling __set_name__",
+        # inside numpy's import an ImportError; it was recorded, so it is the exit code
+        signum = received_signal()
+        if signum is None:
+            raise
+        code = 128 + signum
 
     if code == 130 or received_signal() == signal.SIGINT:
         # A Ctrl-C that interrupted C code running Python source (PyRun_String, as in the module
