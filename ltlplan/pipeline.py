@@ -70,8 +70,11 @@ def load(source: Mission | str | os.PathLike, *, overrides: Any = None,
 
     Examples
     --------
-    >>> import pathlib
-    >>> path = pathlib.Path(__file__).parents[1] / "missions" / "paper_example.yaml"
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "m.yaml"
+    >>> _ = path.write_text("system: {model: paper}\\ninitial_state: [0, 0]\\n"
+    ...     "trajectories: {z: {type: constant, point: [1, 0]}}\\n"
+    ...     "predicates: {p: {track: z, epsilon: 0.5}}\\nspecification: {cosafe: F p}\\n")
     >>> m = load(path, overrides={"simulation.stage_time": 7}, seed=3)
     >>> m.simulation.stage_time, m.simulation.seed
     (7.0, 3)
