@@ -38,6 +38,7 @@ from typing import Any
 from ..errors import HOAError
 from ._minimize import natural_key
 from .bdd import BDD
+from .graphs import sccs
 
 __all__ = ["read_hoa", "MAX_STATES", "MAX_LABEL_DEPTH"]
 
@@ -442,51 +443,6 @@ def _dual(acc: tuple) -> tuple:
     return ("|" if kind == "&" else "&", [_dual(p) for p in acc[1]])
 
 
-def _sccs(n: int, succ: list[list[int]]) -> list[list[int]]:
-    """Strongly connected components (iterative Tarjan)."""
-    index = [-1] * n
-    low = [0] * n
-    on = [False] * n
-    stack: list[int] = []
-    out: list[list[int]] = []
-    counter = 0
-    for root in range(n):
-        if index[root] >= 0:
-            continue
-        work = [(root, 0)]
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on[root] = True
-        while work:
-            v, i = work[-1]
-            if i < len(succ[v]):
-                work[-1] = (v, i + 1)
-                w = succ[v][i]
-                if index[w] < 0:
-                    index[w] = low[w] = counter
-                    counter += 1
-                    stack.append(w)
-                    on[w] = True
-                    work.append((w, 0))
-                elif on[w]:
-                    low[v] = min(low[v], index[w])
-            else:
-                work.pop()
-                if work:
-                    low[work[-1][0]] = min(low[work[-1][0]], low[v])
-                if low[v] == index[v]:
-                    comp = []
-                    while True:
-                        w = stack.pop()
-                        on[w] = False
-                        comp.append(w)
-                        if w == v:
-                            break
-                    out.append(comp)
-    return out
-
-
 def _cycle_states(n: int, edges: list[tuple[int, int, frozenset[int]]], avoid: frozenset[int],
                   visit: frozenset[int]) -> set[int]:
     """States on a cycle that uses no edge marked in ``avoid`` and edges of every ``visit`` set."""
@@ -495,7 +451,7 @@ def _cycle_states(n: int, edges: list[tuple[int, int, frozenset[int]]], avoid: f
     for s, t, _ in usable:
         succ[s].append(t)
     comp_of = [0] * n
-    comps = _sccs(n, succ)
+    comps = sccs(n, succ)
     for k, comp in enumerate(comps):
         for v in comp:
             comp_of[v] = k

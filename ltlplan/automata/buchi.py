@@ -76,6 +76,7 @@ from ..logic.syntax import (FALSE, TRUE, Always, And, Atom, Const, Eventually, F
                             fold, or_)
 from ._minimize import natural_key
 from .bdd import BDD
+from .graphs import scc_numbers
 
 __all__ = ["BuchiAutomaton", "translate_buchi", "DEFAULT_MAX_STATES", "HOA_MAX_STATES"]
 
@@ -604,55 +605,10 @@ def _from_doc(doc: dict) -> BuchiAutomaton:
 
 
 # -- graph algorithms ------------------------------------------------------------------------
-def _sccs(n: int, succ: list[list[int]]) -> list[int]:
-    """Component number of each state (iterative Tarjan); components in reverse
-    topological order (a component's successors have smaller numbers)."""
-    index = [-1] * n
-    low = [0] * n
-    on = [False] * n
-    comp = [-1] * n
-    stack: list[int] = []
-    counter = ncomp = 0
-    for root in range(n):
-        if index[root] >= 0:
-            continue
-        work = [(root, 0)]
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on[root] = True
-        while work:
-            v, i = work[-1]
-            if i < len(succ[v]):
-                work[-1] = (v, i + 1)
-                w = succ[v][i]
-                if index[w] < 0:
-                    index[w] = low[w] = counter
-                    counter += 1
-                    stack.append(w)
-                    on[w] = True
-                    work.append((w, 0))
-                elif on[w] and index[w] < low[v]:
-                    low[v] = index[w]
-            else:
-                work.pop()
-                if work and low[v] < low[work[-1][0]]:
-                    low[work[-1][0]] = low[v]
-                if low[v] == index[v]:
-                    while True:
-                        w = stack.pop()
-                        on[w] = False
-                        comp[w] = ncomp
-                        if w == v:
-                            break
-                    ncomp += 1
-    return comp
-
-
 def _accepting_components(n: int, succ: list[list[tuple[int, frozenset]]], num_sets: int):
     """``(comp, accepting component numbers)``: components with an internal edge whose
     internal edges carry every set."""
-    comp = _sccs(n, [[t for t, _ in out] for out in succ])
+    comp = scc_numbers(n, [[t for t, _ in out] for out in succ])
     seen: dict[int, set] = {}
     for v in range(n):
         c = comp[v]
@@ -1168,7 +1124,7 @@ def _trim(n: int, edges: list[list[_Edge]], num_sets: int, init: int = 0, *, str
 
 def _simplify_sets(n: int, edges: list[list[_Edge]], num_sets: int):
     """Remove sets on every edge of every cycle, merge sets with the same edges."""
-    comp = _sccs(n, [[t for t, _, _ in row] for row in edges])
+    comp = scc_numbers(n, [[t for t, _, _ in row] for row in edges])
     internal = [(q, i) for q in range(n) for i, (t, _, _) in enumerate(edges[q])
                 if comp[t] == comp[q]]
     members = [frozenset(e for e in internal if k in edges[e[0]][e[1]][2]) for k in range(num_sets)]
@@ -1237,7 +1193,7 @@ def _degeneralize(n: int, edges: list[list[_Edge]], num_sets: int):
     """Per-component counter degeneralization to state-based Büchi (a component is
     entered at the level of an existing copy of the state when there is one).
     Returns ``(n, edges, init)`` with marks ``{0}`` on the edges leaving accepting states."""
-    comp = _sccs(n, [[t for t, _, _ in row] for row in edges])
+    comp = scc_numbers(n, [[t for t, _, _ in row] for row in edges])
     internal: dict[int, list[frozenset]] = {}
     for q in range(n):
         for t, _, mk in edges[q]:
