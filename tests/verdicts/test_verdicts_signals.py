@@ -70,9 +70,13 @@ def test_early_signal_exits_cleanly(tmp_path, sig, code, delay):
     finally:
         if p.poll() is None:
             p.kill()
-    # ltlplan was imported before the signal ("ready"): from there on it is ltlplan's to handle
-    assert p.returncode == code, err.decode()
-    assert b"Traceback" not in err
+    # ltlplan was imported before the signal ("ready"): from there on it is ltlplan's to handle.
+    # On a loaded machine the signal can still land in the few instructions between this
+    # script's "ready" and `python -m ltlplan` installing its handler (this test's harness, not
+    # ltlplan): the process then dies of the signal itself, which a shell reports as the same
+    # 128 + signum, with nothing printed
+    assert p.returncode in (code, -int(sig)), err.decode()
+    assert b"Traceback" not in err and (p.returncode == code or err == b"")
     rep = read_report(out)
     if rep is not None:  # the run had started: the folder says how it ended
         assert rep["complete"] is False and rep["reason"] != "running"
