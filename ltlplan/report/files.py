@@ -157,7 +157,7 @@ def earlier_run_files(out: str | os.PathLike) -> set[str]:
     """The files of ``out`` that an earlier run of ltlplan wrote, as its ``report.json`` lists them.
 
     A ``report.json`` is ltlplan's when it is a JSON object with ``complete``, ``verdict`` and
-    ``mission``.  Its ``manifest`` (and ``files``) name what that run wrote; a report that
+    ``mission`` or ``manifest`` (a ``--plan-only`` report has no ``mission``).  Its ``manifest`` (and ``files``) name what that run wrote; a report that
     still says ``running`` (a run killed before its end) owns ltlplan's output names
     (:data:`OUTPUT_NAMES`), the only files it can have written.  ``report.json`` itself is
     included.  Without such a report the set is empty: nothing in the folder is ltlplan's.
@@ -179,7 +179,8 @@ def earlier_run_files(out: str | os.PathLike) -> set[str]:
         prev = json.loads((Path(out) / "report.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return set()
-    if not isinstance(prev, dict) or not {"complete", "verdict", "mission"} <= prev.keys():
+    if not isinstance(prev, dict) or not {"complete", "verdict"} <= prev.keys() or not (
+            "mission" in prev or "manifest" in prev):
         return set()
     names = {"report.json"}
     if prev.get("reason") == "running":

@@ -239,3 +239,13 @@ def test_a_killed_runs_folder_is_taken_over(tmp_path):
     code, rep = run_cli(_leaving(tmp_path), out)
     assert code == 1 and rep["complete"] is True
     assert (out / "trace.csv").read_text() != "half" and (out / "notes.txt").read_text() == "mine"
+
+
+def test_a_plan_only_folder_is_ltlplans_own(tmp_path):
+    # the --plan-only report has no "mission": the folder it wrote must still be reusable
+    m = _leaving(tmp_path)
+    out = tmp_path / "out"
+    for _ in range(2):
+        assert main(["run", str(m), "--out", str(out), "--plan-only", "--quiet"]) == 0
+    code, rep = run_cli(m, out)
+    assert code == 1 and rep["complete"] is True and (out / "trace.csv").exists()
